@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.18)
+project(Diskify VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(DISKIFY_TOP_LEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(DISKIFY_TOP_LEVEL ON)
+endif()
+option(DISKIFY_BUILD_TOOLS "Build the diskify-* command-line tools" ${DISKIFY_TOP_LEVEL})
+option(DISKIFY_BUILD_TESTS "Build the doctest test suite" ${DISKIFY_TOP_LEVEL})
+option(DISKIFY_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
+option(DISKIFY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(OpenMesh REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.71 REQUIRED)
+
+include(cmake/DiskifyWarnings.cmake)
+
+add_library(diskify STATIC
+  lib/io.cpp
+  lib/repair.cpp
+  lib/topology.cpp
+  lib/dual_graph.cpp
+  lib/voronoi.cpp
+  lib/refine.cpp
+  lib/merge.cpp
+  lib/parameterize.cpp
+  lib/pack.cpp
+  lib/segment.cpp
+  lib/cut_graph.cpp
+  lib/cut.cpp
+)
+add_library(diskify::diskify ALIAS diskify)
+target_include_directories(diskify PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_include_directories(diskify PRIVATE ${PROJECT_SOURCE_DIR}/lib)
+target_link_libraries(diskify PUBLIC OpenMeshCore Eigen3::Eigen Boost::headers)
+target_compile_definitions(diskify PUBLIC _USE_MATH_DEFINES)
+diskify_set_warnings(diskify)
+set_target_properties(diskify PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+if(DISKIFY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  target_compile_options(diskify PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(diskify PUBLIC -fsanitize=address,undefined)
+endif()
+
+if(DISKIFY_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+
+if(DISKIFY_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(cmake/DiskifyInstall.cmake)

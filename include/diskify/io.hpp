@@ -1,0 +1,65 @@
+#pragma once
+/// \file io.hpp
+/// Reading any OBJ / OFF / PLY (ascii or binary) / STL file into a raw polygon soup, through
+/// OpenMesh's readers and a custom importer that records exactly what the file says (no
+/// vertex duplication, no dropped faces), and writing Diskify's results.
+
+#include <cstdint>
+#include <functional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "diskify/mesh.hpp"
+
+namespace diskify {
+
+/// The file as written: vertices in file order, faces (polygons) in file order.
+struct Soup {
+  std::vector<Vec3> points;          ///< one per `v` line / vertex element
+  std::vector<int> face_offsets{0};  ///< face f uses face_indices[face_offsets[f] .. face_offsets[f+1])
+  std::vector<int> face_indices;     ///< 0-based vertex indices, validated to be in range
+
+  std::size_t n_vertices() const { return points.size(); }
+  std::size_t n_faces() const { return face_offsets.size() - 1; }
+  int degree(std::size_t f) const { return face_offsets[f + 1] - face_offsets[f]; }
+  const int* face(std::size_t f) const { return face_indices.data() + face_offsets[f]; }
+  void add_face(const std::vector<int>& indices) {
+    face_indices.insert(face_indices.end(), indices.begin(), indices.end());
+    face_offsets.push_back(static_cast<int>(face_indices.size()));
+  }
+};
+
+/// Reads `path` (format from the extension: .obj .off .ply .stl, case-insensitive).
+/// Throws diskify::Error naming the file and the cause when the file is missing, unreadable,
+/// truncated, has no faces, non-finite coordinates or out-of-range indices.
+Soup read_soup(const std::string& path);
+
+/// Writes `path` atomically: `write` fills a stream opened on a temporary file next to `path`,
+/// which is renamed over `path` only when `write` returns and the stream is good. On any
+/// failure the temporary is removed and diskify::Error is thrown; no partial file remains.
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
+
+/// OBJ with the input's own `v` lines (same order), then one `vt` per distinct (mesh vertex,
+/// UV) pair, then the input's faces in input order (polygons as their fan triangles, as
+/// `f v/vt ...`). UVs come from halfedge_uv(mesh); mesh faces map back through face_origin /
+/// vertex_origin. `first_triangle[f]` is the mesh face of input face f's first fan triangle,
+/// or -1 for a face that repair skipped; skipped faces are written with every corner on one
+/// extra `vt 0 0`, so the file still has every input face.
+void write_uv_obj(const std::string& path, const Soup& soup, Mesh& mesh,
+                  const std::vector<int>& first_triangle);
+
+/// Per output face (same order as write_uv_obj's `f` lines), its region id, one per line;
+/// skipped input faces get -1.
+void write_region_ids(const std::string& path, const Soup& soup, Mesh& mesh,
+                      const std::vector<int>& first_triangle);
+
+/// ASCII PLY of the input vertices and the output triangles with a per-face color made from
+/// face_region(mesh) (and a `region` int property), which MeshLab shows.
+void write_region_ply(const std::string& path, const Soup& soup, Mesh& mesh,
+                      const std::vector<int>& first_triangle);
+
+/// A distinct, deterministic color for a region id (golden-ratio hue walk).
+void region_color(int region, std::uint8_t rgb[3]);
+
+}  // namespace diskify

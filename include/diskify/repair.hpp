@@ -1,0 +1,44 @@
+#pragma once
+/// \file repair.hpp
+/// Polygon soup -> manifold, consistently oriented triangle mesh (paper appendix D.1).
+/// Nothing is changed silently: every repair is counted in RepairReport, and the mesh keeps
+/// maps back to the input (vertex_origin, face_origin).
+
+#include <cstddef>
+#include <vector>
+
+#include "diskify/io.hpp"
+#include "diskify/mesh.hpp"
+
+namespace diskify {
+
+struct RepairReport {
+  std::size_t input_vertices = 0;
+  std::size_t input_faces = 0;
+  std::size_t polygons_triangulated = 0;         ///< input faces of degree > 3, fan-triangulated
+  std::size_t triangles = 0;                     ///< faces of the repaired mesh
+  std::size_t skipped_repeated_index_faces = 0;  ///< faces naming one vertex twice (skipped)
+  std::size_t skipped_small_faces = 0;           ///< faces with fewer than 3 corners (skipped)
+  std::size_t nonmanifold_edges = 0;    ///< edges with > 2 faces, split into boundary edges
+  std::size_t misoriented_edges = 0;    ///< edges whose 2 faces disagree on orientation, split
+  std::size_t split_vertices = 0;       ///< extra vertex copies made to separate fans
+  std::size_t isolated_vertices = 0;    ///< input vertices used by no face (kept in output)
+  std::size_t degenerate_faces = 0;     ///< zero-area triangles (kept: they still get UVs)
+  std::size_t isolated_faces = 0;       ///< triangles OpenMesh could not link (given own vertices)
+  std::size_t components = 0;           ///< edge-connected components of the repaired mesh
+};
+
+struct RepairResult {
+  Mesh mesh;  ///< with vertex_origin and face_origin set for every element
+  /// Per input face, the mesh face index of its first fan triangle (fan triangles of one input
+  /// face are consecutive mesh faces), or -1 if the face was skipped.
+  std::vector<int> first_triangle;
+  RepairReport report;
+};
+
+/// Builds the manifold triangle mesh. Fan triangle i of a polygon (v0..vn-1) is (v0, vi+1, vi+2).
+/// Each mesh face keeps the input winding. Throws diskify::Error(invalid_input) if no face
+/// survives.
+RepairResult repair(const Soup& soup);
+
+}  // namespace diskify

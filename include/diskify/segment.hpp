@@ -1,0 +1,51 @@
+#pragma once
+/// \file segment.hpp
+/// The segmentation branch of the pipeline: dual graph -> FPS-Voronoi -> refine (Algorithm 1)
+/// -> merge (Algorithm 2). Writes face_region(mesh).
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "diskify/dual_graph.hpp"
+#include "diskify/merge.hpp"
+#include "diskify/mesh.hpp"
+
+namespace diskify {
+
+struct SegmentOptions {
+  Metric metric = Metric::geodesic;  ///< dual-graph distance; also picks the merge score
+                                     ///< (geodesic: perimeter/area eq. 8, isophotic: sharpness)
+  int samples = 0;                   ///< initial FPS samples over the whole mesh; 0 = automatic:
+                                     ///< N(g) = 2(g + 1) per component (appendix D.2)
+  int refine_samples = 5;            ///< k of Algorithm 1 (>= 2)
+  double threshold = -1.0;           ///< merge threshold eps; < 0 = the score's default
+  bool merge = true;                 ///< run Algorithm 2
+  std::uint64_t seed = 0;            ///< same seed + same mesh => same regions
+  /// Called when a stage starts, with its name (e.g. "voronoi"); may be empty.
+  std::function<void(const std::string&)> progress;
+};
+
+struct SegmentResult {
+  std::size_t initial_samples = 0;  ///< FPS samples of the initial Voronoi partition
+  std::size_t voronoi_regions = 0;
+  std::size_t refined_regions = 0;  ///< disks after Algorithm 1
+  std::size_t refine_splits = 0;
+  std::size_t regions = 0;          ///< final charts
+  std::size_t merges = 0;
+  double threshold = 0.0;           ///< merge threshold used
+  /// Wall seconds per stage, in order: dual_graph, voronoi, refine, merge.
+  std::vector<std::pair<std::string, double>> seconds;
+};
+
+/// Segments the mesh into topological disks and stores the ids (0..regions-1) in
+/// face_region(mesh). Every face gets exactly one region; every region is a disk (checked).
+SegmentResult segment(Mesh& mesh, const SegmentOptions& options = {});
+
+/// The initial sample count that samples = 0 stands for: sum over components of 2(g + 1).
+std::size_t automatic_samples(const Mesh& mesh);
+
+}  // namespace diskify

@@ -1,0 +1,62 @@
+#pragma once
+/// \file topology.hpp
+/// Euler characteristic, boundary loops, components and genus of a mesh or of a set of its
+/// faces, and the disk test used by every stage.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "diskify/mesh.hpp"
+
+namespace diskify {
+
+/// Counts of the subcomplex spanned by a set of faces (its vertices and edges are those of its
+/// faces).
+struct Topology {
+  std::size_t vertices = 0;
+  std::size_t edges = 0;
+  std::size_t faces = 0;
+  std::size_t boundary_edges = 0;  ///< edges with exactly one face in the set
+  std::size_t boundary_loops = 0;  ///< cycles of boundary edges (a pinch vertex joins none)
+  std::size_t components = 0;      ///< edge-connected components of the face set
+  long euler() const { return long(vertices) - long(edges) + long(faces); }
+  /// Topological disk: edge-connected, chi = 1 and some boundary. (chi = 1 alone is not enough:
+  /// a disk plus an annulus has chi = 1.) For an edge-connected face set of a manifold mesh
+  /// with boundary, chi <= 1 with equality exactly for a disk: splitting each vertex where the
+  /// set forms several wedges raises chi, and a connected surface with boundary has chi <= 1.
+  bool is_disk() const { return components == 1 && euler() == 1 && boundary_edges > 0; }
+};
+
+/// Topology of the whole mesh (isolated vertices are not counted).
+Topology topology(const Mesh& mesh);
+
+/// Per connected component of a mesh: faces, chi, boundary loops and genus.
+struct ComponentTopology {
+  std::vector<int> face_component;  ///< component id per face, ids in order of lowest face
+  std::vector<Topology> components;
+  /// Orientable genus (2 - chi - loops) / 2 of component c (never negative).
+  int genus(std::size_t c) const;
+};
+ComponentTopology component_topology(const Mesh& mesh);
+
+/// Measures face sets of one mesh in time linear in the set's size: the per-face and
+/// per-vertex scratch marks are allocated once and reset by an epoch counter.
+class FaceSetTopology {
+ public:
+  explicit FaceSetTopology(const Mesh& mesh);
+  Topology measure(const int* faces, std::size_t count);
+  Topology measure(const std::vector<int>& faces) { return measure(faces.data(), faces.size()); }
+  bool is_disk(const std::vector<int>& faces) { return measure(faces).is_disk(); }
+
+ private:
+  const Mesh& mesh_;
+  std::vector<std::uint32_t> face_mark_, vertex_mark_, halfedge_mark_, visit_mark_;
+  std::uint32_t epoch_ = 0;
+  std::vector<int> stack_;
+};
+
+/// Regions of `labels` (ids 0..k-1, one per face) that are not disks, ascending.
+std::vector<int> non_disk_regions(const Mesh& mesh, const std::vector<int>& labels, int k);
+
+}  // namespace diskify

@@ -1,0 +1,22 @@
+find_package(doctest REQUIRED)
+
+add_executable(diskify_tests
+  main.cpp
+  test_io.cpp
+  test_repair.cpp
+  test_topology.cpp
+  test_segment.cpp
+  test_cut.cpp
+  test_parameterize.cpp
+  test_shared_meshes.cpp
+)
+target_link_libraries(diskify_tests PRIVATE diskify::diskify doctest::doctest)
+target_include_directories(diskify_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+diskify_set_warnings(diskify_tests)
+target_compile_definitions(diskify_tests PRIVATE
+  DISKIFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  DISKIFY_SEGMENT_TOOL="$<TARGET_FILE:diskify-segment>")
+
+# One CTest test per doctest TEST_CASE.
+include(${doctest_DIR}/doctest.cmake)
+doctest_discover_tests(diskify_tests PROPERTIES TIMEOUT 1200)

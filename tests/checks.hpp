@@ -1,0 +1,93 @@
+#pragma once
+// Independent checks for the tests: they recount topology with code that shares nothing with
+// the library's topology module.
+
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <map>
+#include <set>
+#include <vector>
+
+#include "diskify/mesh.hpp"
+#include "diskify/repair.hpp"
+
+namespace checks {
+
+using SimpleMesh = OpenMesh::TriMesh_ArrayKernelT<>;
+
+/// Is the face set a topological disk? Rebuilds it as a standalone OpenMesh mesh (one vertex per
+/// distinct input vertex), then requires: every face added (no complex vertex or edge), every
+/// vertex manifold, one edge-connected component, exactly one boundary loop, V - E + F = 1.
+template <class MeshT>
+bool is_disk(const MeshT& mesh, const std::vector<int>& faces) {
+  if (faces.empty()) return false;
+  SimpleMesh sub;
+  std::map<int, SimpleMesh::VertexHandle> vmap;
+  for (int f : faces) {
+    std::vector<SimpleMesh::VertexHandle> vh;
+    for (auto v : mesh.fv_range(typename MeshT::FaceHandle(f))) {
+      auto it = vmap.find(v.idx());
+      if (it == vmap.end()) {
+        const auto p = mesh.point(v);
+        it = vmap.emplace(v.idx(), sub.add_vertex(SimpleMesh::Point(float(p[0]), float(p[1]),
+                                                                     float(p[2]))))
+                 .first;
+      }
+      vh.push_back(it->second);
+    }
+    if (!sub.add_face(vh).is_valid()) return false;
+  }
+  for (auto v : sub.vertices())
+    if (!sub.is_manifold(v)) return false;
+  // one component
+  std::vector<bool> seen(sub.n_faces(), false);
+  std::vector<SimpleMesh::FaceHandle> stack{SimpleMesh::FaceHandle(0)};
+  seen[0] = true;
+  std::size_t reached = 0;
+  while (!stack.empty()) {
+    auto f = stack.back();
+    stack.pop_back();
+    ++reached;
+    for (auto g : sub.ff_range(f))
+      if (!seen[g.idx()]) seen[g.idx()] = true, stack.push_back(g);
+  }
+  if (reached != sub.n_faces()) return false;
+  // boundary loops via OpenMesh's own boundary halfedges
+  std::set<int> visited;
+  int loops = 0;
+  for (auto h : sub.halfedges()) {
+    if (!sub.is_boundary(h) || visited.count(h.idx())) continue;
+    ++loops;
+    auto g = h;
+    do {
+      visited.insert(g.idx());
+      g = sub.next_halfedge_handle(g);
+    } while (g != h);
+  }
+  const long chi = long(sub.n_vertices()) - long(sub.n_edges()) + long(sub.n_faces());
+  return loops == 1 && chi == 1;
+}
+
+/// Labels of face_region(mesh) as a vector.
+inline std::vector<int> labels(diskify::Mesh& mesh) {
+  auto region = diskify::face_region(mesh);
+  std::vector<int> out(mesh.n_faces());
+  for (auto f : mesh.faces()) out[f.idx()] = region[f];
+  return out;
+}
+
+/// Every face has a label in [0, k) for the k the labels span, every label is used, and every
+/// region is a disk by the independent check. Returns k, or -1 on any failure.
+inline int check_disk_partition(const diskify::Mesh& mesh, const std::vector<int>& labels) {
+  int k = 0;
+  for (int l : labels) {
+    if (l < 0) return -1;
+    k = std::max(k, l + 1);
+  }
+  std::vector<std::vector<int>> members(static_cast<std::size_t>(k));
+  for (std::size_t f = 0; f < labels.size(); ++f) members[labels[f]].push_back(int(f));
+  for (auto& m : members)
+    if (!is_disk(mesh, m)) return -1;
+  return k;
+}
+
+}  // namespace checks

@@ -1,0 +1,220 @@
+// End-to-end tests of diskify-segment: the bundled mesh always, every mesh of the shared folder
+// when DISKIFY_SHARED_MESHES names it (CI sets it), and bad input.
+#include <doctest/doctest.h>
+
+#include <array>
+#include <cstdlib>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "checks.hpp"
+#include "diskify/io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ObjUv {
+  std::vector<diskify::Vec3> v;
+  std::size_t vt = 0;
+  std::vector<std::array<int, 3>> f, ft;  // 0-based
+};
+
+ObjUv parse_obj(const std::string& path) {
+  ObjUv o;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream s(line);
+    std::string tag;
+    s >> tag;
+    if (tag == "v") {
+      double x, y, z;
+      s >> x >> y >> z;
+      o.v.emplace_back(x, y, z);
+    } else if (tag == "vt") {
+      ++o.vt;
+    } else if (tag == "f") {
+      std::array<int, 3> a{}, b{};
+      std::string corner;
+      int n = 0;
+      while (s >> corner) {
+        REQUIRE(n < 3);
+        const auto slash = corner.find('/');
+        REQUIRE(slash != std::string::npos);
+        a[n] = std::stoi(corner.substr(0, slash)) - 1;
+        b[n] = std::stoi(corner.substr(slash + 1)) - 1;
+        ++n;
+      }
+      REQUIRE(n == 3);
+      o.f.push_back(a);
+      o.ft.push_back(b);
+    }
+  }
+  return o;
+}
+
+int run_tool(const std::string& args) {
+  const std::string cmd = std::string(DISKIFY_SEGMENT_TOOL) + " " + args + " >/dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path scratch_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("diskify-test-" + std::to_string(::getpid())) / name;
+  fs::create_directories(d);
+  return d;
+}
+
+/// Runs diskify-segment on `input` and checks the output OBJ: same v (bit-exact) and f (fan
+/// triangles, input order) as the input, and every chart (edge-connected through shared UV
+/// corners) a disk by the independent check.
+void check_segment_output(const std::string& input, const std::string& extra = "") {
+  const fs::path dir = scratch_dir(fs::path(input).stem().string());
+  const std::string out = (dir / "out.obj").string();
+  REQUIRE(run_tool("'" + input + "' -q -o '" + out + "' " + extra) == 0);
+  const diskify::Soup soup = diskify::read_soup(input);
+  const ObjUv obj = parse_obj(out);
+  REQUIRE(obj.v.size() == soup.n_vertices());
+  for (std::size_t i = 0; i < soup.n_vertices(); ++i) REQUIRE(obj.v[i] == soup.points[i]);
+  std::size_t t = 0;
+  for (std::size_t f = 0; f < soup.n_faces(); ++f) {
+    const int* v = soup.face(f);
+    for (int i = 1; i + 1 < soup.degree(f); ++i, ++t) {
+      REQUIRE(t < obj.f.size());
+      const std::array<int, 3> expect{v[0], v[i], v[i + 1]};
+      REQUIRE(obj.f[t] == expect);
+    }
+  }
+  REQUIRE(t == obj.f.size());
+  // Charts: the UV mesh (vertices = vt) split into edge-connected components; each a disk.
+  checks::SimpleMesh uv;
+  for (std::size_t i = 0; i < obj.vt; ++i) uv.add_vertex(checks::SimpleMesh::Point(0, 0, 0));
+  std::vector<int> uv_face;  // uv mesh face -> obj triangle
+  for (std::size_t i = 0; i < obj.ft.size(); ++i) {
+    const auto& c = obj.ft[i];
+    if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2]) continue;  // a skipped input face
+    auto fh = uv.add_face(checks::SimpleMesh::VertexHandle(c[0]),
+                          checks::SimpleMesh::VertexHandle(c[1]),
+                          checks::SimpleMesh::VertexHandle(c[2]));
+    REQUIRE(fh.is_valid());  // the UV corners form a manifold
+    uv_face.push_back(int(i));
+  }
+  std::vector<int> comp(uv.n_faces(), -1);
+  int charts = 0;
+  for (auto f0 : uv.faces()) {
+    if (comp[f0.idx()] >= 0) continue;
+    std::vector<int> members, stack{f0.idx()};
+    comp[f0.idx()] = charts;
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      members.push_back(f);
+      for (auto g : uv.ff_range(checks::SimpleMesh::FaceHandle(f)))
+        if (comp[g.idx()] < 0) comp[g.idx()] = charts, stack.push_back(g.idx());
+    }
+    CAPTURE(charts);
+    REQUIRE(checks::is_disk(uv, members));
+    ++charts;
+  }
+  CHECK(charts >= 1);
+  // Region ids: one line per output face.
+  std::ifstream ids((dir / "out.regions.txt").string());
+  std::size_t lines = 0;
+  for (std::string line; std::getline(ids, line);) ++lines;
+  CHECK(lines == obj.f.size());
+  CHECK(fs::exists(dir / "out.regions.ply"));
+  CHECK(fs::exists(dir / "out.json"));
+}
+
+}  // namespace
+
+TEST_CASE("diskify-segment: bundled mesh, outputs checked") {
+  check_segment_output(std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj");
+}
+
+TEST_CASE("diskify-segment: same seed gives byte-identical files") {
+  const std::string in = std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj";
+  const fs::path dir = scratch_dir("determinism");
+  for (const char* name : {"a", "b"}) {
+    REQUIRE(run_tool("'" + in + "' -q --samples 20 --seed 9 -o '" + (dir / name).string() +
+                     ".obj' --report '" + (dir / name).string() + ".json'") == 0);
+  }
+  CHECK(slurp((dir / "a.obj").string()) == slurp((dir / "b.obj").string()));
+  CHECK(slurp((dir / "a.regions.txt").string()) == slurp((dir / "b.regions.txt").string()));
+  CHECK(slurp((dir / "a.regions.ply").string()) == slurp((dir / "b.regions.ply").string()));
+}
+
+TEST_CASE("diskify-segment: bad input gives an error and no output file") {
+  const fs::path dir = scratch_dir("bad");
+  auto write = [&](const char* name, const std::string& text) {
+    std::ofstream((dir / name).string()) << text;
+    return (dir / name).string();
+  };
+  const std::string cases[] = {
+      (dir / "missing.obj").string(),
+      write("empty.obj", ""),
+      write("nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+      write("inf.off", "OFF\n3 1 0\n0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n"),
+      write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99\n"),
+      write("nofaces.obj", "v 0 0 0\nv 1 0 0\n"),
+      write("truncated.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n"),
+      write("text.stl", "this is not a mesh\n"),
+      write("unknown.xyz", "1 2 3\n"),
+  };
+  for (const auto& in : cases) {
+    CAPTURE(in);
+    const std::string out = (dir / "out.obj").string();
+    CHECK(run_tool("'" + in + "' -q -o '" + out + "'") != 0);
+    CHECK_FALSE(fs::exists(out));
+    CHECK_FALSE(fs::exists(dir / "out.json"));
+  }
+  const std::string spot = std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj";
+  for (const char* opt : {"--refine-samples 1", "--refine-samples 0", "--samples 0",
+                          "--samples -4", "--samples many", "--metric euclid"}) {
+    CAPTURE(opt);
+    const std::string out = (dir / "opt.obj").string();
+    CHECK(run_tool("'" + spot + "' -q -o '" + out + "' " + opt) != 0);
+    CHECK_FALSE(fs::exists(out));
+  }
+  // No temporary files are left behind either.
+  for (const auto& e : fs::directory_iterator(dir))
+    CHECK(e.path().string().find(".tmp") == std::string::npos);
+}
+
+TEST_CASE("diskify-segment: every shared mesh") {
+  const char* folder = std::getenv("DISKIFY_SHARED_MESHES");
+  if (!folder || !*folder) {
+    MESSAGE("DISKIFY_SHARED_MESHES not set: skipping the shared-mesh sweep");
+    return;
+  }
+  std::ifstream manifest(std::string(folder) + "/MANIFEST.tsv");
+  REQUIRE(manifest.good());
+  std::string line;
+  std::getline(manifest, line);  // header
+  int meshes = 0;
+  while (std::getline(manifest, line)) {
+    std::istringstream s(line);
+    std::string collection, file;
+    std::getline(s, collection, '\t');
+    std::getline(s, file, '\t');
+    if (file.empty()) continue;
+    CAPTURE(file);
+    check_segment_output(std::string(folder) + "/" + file);
+    ++meshes;
+  }
+  CHECK(meshes >= 20);
+}

@@ -1,0 +1,200 @@
+// diskify-bench: runs the pipeline's stages over meshes and prints per-stage seconds (median of
+// several runs) and counts as CSV. A measuring tool, not a test.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <unordered_map>
+
+#include "common.hpp"
+#include "diskify/error.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kStages[] = {"read",   "repair", "dual_graph",   "voronoi",
+                               "refine", "merge",  "parameterize", "pack"};
+
+bool is_mesh_file(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext == ".obj" || ext == ".off" || ext == ".ply" || ext == ".stl";
+}
+
+std::vector<std::string> collect_inputs(const std::vector<std::string>& args) {
+  std::vector<std::string> files;
+  for (const auto& a : args) {
+    if (fs::is_directory(a)) {
+      std::vector<std::string> in_dir;
+      for (const auto& e : fs::directory_iterator(a))
+        if (e.is_regular_file() && is_mesh_file(e.path())) in_dir.push_back(e.path().string());
+      std::sort(in_dir.begin(), in_dir.end());
+      files.insert(files.end(), in_dir.begin(), in_dir.end());
+    } else {
+      files.push_back(a);
+    }
+  }
+  return files;
+}
+
+/// 1-to-4 midpoint subdivision of a soup (polygons fan-triangulated first): 4x the faces, same
+/// shape and topology. Used to make large meshes from the shared ones for scaling runs.
+diskify::Soup subdivide(const diskify::Soup& in) {
+  diskify::Soup out;
+  out.points = in.points;
+  std::unordered_map<std::uint64_t, int> mid;
+  auto midpoint = [&](int a, int b) {
+    const std::uint64_t key = (std::uint64_t(std::min(a, b)) << 32) | std::uint32_t(std::max(a, b));
+    auto it = mid.find(key);
+    if (it != mid.end()) return it->second;
+    out.points.push_back((out.points[a] + out.points[b]) * 0.5);
+    const int id = int(out.points.size()) - 1;
+    mid.emplace(key, id);
+    return id;
+  };
+  for (std::size_t f = 0; f < in.n_faces(); ++f) {
+    const int* v = in.face(f);
+    for (int i = 1; i + 1 < in.degree(f); ++i) {
+      const int a = v[0], b = v[i], c = v[i + 1];
+      if (a == b || b == c || a == c) {  // keep repeated-index faces as they are
+        out.add_face({a, b, c});
+        continue;
+      }
+      const int ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+      out.add_face({a, ab, ca});
+      out.add_face({b, bc, ab});
+      out.add_face({c, ca, bc});
+      out.add_face({ab, bc, ca});
+    }
+  }
+  return out;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "diskify-bench: run Diskify's stages over mesh files or folders and print CSV with the "
+      "median wall seconds of each stage over --runs runs, plus counts and quality figures."};
+  std::vector<std::string> inputs;
+  std::string metric = "geodesic", samples = "auto", csv_path;
+  int runs = 5, refine_samples = 5;
+  std::vector<int> levels{0};
+  bool no_uv = false, no_merge = false;
+  std::uint64_t seed = 0;
+  app.add_option("INPUTS", inputs, "mesh files and/or folders (every .obj .off .ply .stl inside)")
+      ->required();
+  app.add_option("--runs", runs, "runs per mesh; seconds are the median")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--metric", metric, "geodesic or isophotic")
+      ->check(CLI::IsMember({"geodesic", "isophotic"}))
+      ->capture_default_str();
+  app.add_option("--samples", samples, "initial samples: auto or a positive integer")
+      ->capture_default_str();
+  app.add_option("--refine-samples", refine_samples, "samples per split (>= 2)")
+      ->check(CLI::Range(2, 1000))
+      ->capture_default_str();
+  app.add_option("--subdivide", levels,
+                 "1-to-4 midpoint subdivision levels to run each mesh at, e.g. 0,1,2,3 (x4 faces "
+                 "per level)")
+      ->delimiter(',')
+      ->check(CLI::Range(0, 6));
+  app.add_flag("--no-uv", no_uv, "stop after segmentation (no parameterize / pack)");
+  app.add_flag("--no-merge", no_merge, "skip merging");
+  app.add_option("--seed", seed, "random seed")->capture_default_str();
+  app.add_option("--csv", csv_path, "write the CSV here instead of stdout");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    diskify::SegmentOptions o;
+    o.metric = diskify::parse_metric(metric);
+    o.samples = tools::parse_samples("--samples", samples);
+    o.refine_samples = refine_samples;
+    o.merge = !no_merge;
+    o.seed = seed;
+    const auto files = collect_inputs(inputs);
+    if (files.empty()) throw diskify::Error(diskify::ErrorCode::io, "no mesh files found");
+
+    std::ostringstream csv;
+    csv << "mesh,subdivide,input_faces,triangles,samples,voronoi_regions,refined_regions,"
+           "regions,seam_length";
+    for (const char* s : kStages) csv << "," << s;
+    csv << ",total,status\n";
+    std::size_t ok = 0;
+    double seam_sum = 0.0, chart_sum = 0.0;
+    for (const auto& file : files) {
+      for (int level : levels) {
+        std::map<std::string, std::vector<double>> times;
+        tools::SegmentRun last;
+        std::string status = "ok";
+        try {
+          for (int r = 0; r < runs; ++r) {
+            tools::SegmentRun run;
+            run.input = file;
+            {
+              tools::Stopwatch w(run.seconds, "read");
+              run.soup = diskify::read_soup(file);
+            }
+            for (int l = 0; l < level; ++l) run.soup = subdivide(run.soup);
+            tools::run_segment_stages(run, o, !no_uv, {});
+            for (auto& [name, t] : run.seconds) times[name].push_back(t);
+            if (r + 1 == runs) last = std::move(run);
+          }
+        } catch (const std::exception& e) {
+          status = std::string("error: ") + e.what();
+          std::replace(status.begin(), status.end(), ',', ';');
+          std::replace(status.begin(), status.end(), '\n', ' ');
+        }
+        const auto& s = last.segmentation;
+        const double seam = status == "ok" ? tools::normalized_seam_length(last.repaired.mesh) : 0.0;
+        csv << fs::path(file).filename().string() << "," << level << "," << last.soup.n_faces() << ","
+            << last.repaired.mesh.n_faces() << "," << s.initial_samples << "," << s.voronoi_regions
+            << "," << s.refined_regions << "," << s.regions << "," << seam;
+        double total = 0.0;
+        for (const char* st : kStages) {
+          const double m = median(times[st]);
+          total += m;
+          csv << "," << m;
+        }
+        csv << "," << total << "," << status << "\n";
+        if (status == "ok") {
+          ++ok;
+          seam_sum += seam;
+          chart_sum += double(s.regions);
+        }
+        std::fprintf(stderr, "[diskify-bench] %s x%d: %s\n", file.c_str(), level, status.c_str());
+      }
+    }
+    if (csv_path.empty()) {
+      std::cout << csv.str();
+    } else {
+      diskify::write_file_atomically(csv_path, [&](std::ostream& out) { out << csv.str(); });
+    }
+    const std::size_t total_runs = files.size() * levels.size();
+    std::fprintf(stderr,
+                 "[diskify-bench] %zu/%zu ok; mean seam length %.3f, mean charts %.2f (over ok "
+                 "runs)\n",
+                 ok, total_runs, ok ? seam_sum / double(ok) : 0.0, ok ? chart_sum / double(ok) : 0.0);
+    return ok == total_runs ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "diskify-bench: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,92 @@
+#pragma once
+// Shared by the diskify-* tools: the segmentation pipeline with per-stage timing, option
+// parsing helpers and the JSON report.
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "diskify/cut.hpp"
+#include "diskify/io.hpp"
+#include "diskify/pack.hpp"
+#include "diskify/parameterize.hpp"
+#include "diskify/repair.hpp"
+#include "diskify/segment.hpp"
+
+namespace tools {
+
+using Seconds = std::vector<std::pair<std::string, double>>;
+
+/// Measures one stage: `Stopwatch w(seconds, "read"); ...; w.stop();` (or at scope exit).
+class Stopwatch {
+ public:
+  Stopwatch(Seconds& out, std::string name);
+  ~Stopwatch() { stop(); }
+  void stop();
+
+ private:
+  Seconds& out_;
+  std::string name_;
+  std::chrono::steady_clock::time_point begin_;
+  bool running_ = true;
+};
+
+/// Everything the segmentation pipeline produced for one input.
+struct SegmentRun {
+  std::string input;
+  diskify::Soup soup;
+  diskify::RepairResult repaired;
+  diskify::SegmentResult segmentation;
+  diskify::ParameterizeResult parameterization;
+  diskify::PackResult packing;
+  Seconds seconds;  ///< read, repair, dual_graph, voronoi, refine, merge, parameterize, pack
+};
+
+/// read -> repair -> segment -> (unless !unwrap) Tutte -> grid pack.
+/// `progress` gets each stage name as it starts (may be empty).
+SegmentRun run_segment(const std::string& input, const diskify::SegmentOptions& options,
+                       bool unwrap, const std::function<void(const std::string&)>& progress);
+
+/// The stages after `read`, on run.soup (already set).
+void run_segment_stages(SegmentRun& run, const diskify::SegmentOptions& options, bool unwrap,
+                        const std::function<void(const std::string&)>& progress);
+
+/// Everything the cut pipeline produced for one input.
+struct CutRun {
+  std::string input;
+  diskify::Soup soup;
+  diskify::RepairResult repaired;
+  diskify::CutResult cut;
+  diskify::ParameterizeResult parameterization;
+  diskify::PackResult packing;
+  Seconds seconds;  ///< read, repair, segmentation stages, cut_graph, cut, parameterize, pack
+};
+
+/// read -> repair -> segment -> cut graph -> cut -> Tutte per disk -> grid pack.
+CutRun run_cut(const std::string& input, const diskify::CutOptions& options,
+               const std::function<void(const std::string&)>& progress);
+
+/// Parses "auto" (-> 0) or a positive integer; throws diskify::Error(invalid_option) naming
+/// `option` otherwise.
+int parse_samples(const std::string& option, const std::string& value);
+
+/// Sum of the 3D lengths of mesh edges between two different regions, divided by the square
+/// root of the mesh area (the benchmark's area normalization).
+double normalized_seam_length(diskify::Mesh& mesh);
+
+/// Region statistics: count, faces per region (min / mean / max), normalized seam length.
+nlohmann::json region_statistics(diskify::Mesh& mesh, std::size_t regions);
+
+nlohmann::json repair_json(const diskify::RepairReport& r);
+nlohmann::json seconds_json(const Seconds& s);
+
+/// `path` without its extension (".obj"), keeping folders.
+std::string strip_extension(const std::string& path);
+/// The file name of `path` without folders and extension.
+std::string stem(const std::string& path);
+
+}  // namespace tools

@@ -1,0 +1,157 @@
+// diskify-cut: cut each connected component of a mesh open into one topological disk
+// (Algorithm 3) and unwrap it.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+
+#include "common.hpp"
+#include "diskify/error.hpp"
+
+namespace {
+
+struct Args {
+  std::string input, output, report;
+  std::string metric = "geodesic", weight = "length", samples = "auto";
+  int refine_samples = 5;
+  double threshold = -1.0;
+  bool no_merge = false, no_prune = false, quiet = false;
+  std::uint64_t seed = 0;
+};
+
+int run(const Args& a) {
+  diskify::CutOptions o;
+  o.segment.metric = diskify::parse_metric(a.metric);
+  o.segment.samples = tools::parse_samples("--samples", a.samples);
+  if (a.refine_samples < 2)
+    throw diskify::Error(diskify::ErrorCode::invalid_option,
+                         "--refine-samples: must be at least 2 (got " +
+                             std::to_string(a.refine_samples) + ")");
+  o.segment.refine_samples = a.refine_samples;
+  o.segment.threshold = a.threshold;
+  o.segment.merge = !a.no_merge;
+  o.segment.seed = a.seed;
+  o.graph.weight = diskify::parse_boundary_weight(a.weight);
+  o.graph.prune = !a.no_prune;
+
+  const std::string output = a.output.empty() ? tools::stem(a.input) + "_cut.obj" : a.output;
+  const std::string base = tools::strip_extension(output);
+  const std::string report = a.report.empty() ? base + ".json" : a.report;
+  const std::string polylines = base + ".cut.obj";
+
+  auto progress = [&](const std::string& stage) {
+    if (!a.quiet) std::fprintf(stderr, "[diskify-cut] %s...\n", stage.c_str());
+  };
+  tools::CutRun run = tools::run_cut(a.input, o, progress);
+  diskify::Mesh& mesh = run.repaired.mesh;
+  {
+    progress("write");
+    tools::Stopwatch w(run.seconds, "write");
+    diskify::write_uv_obj(output, run.soup, mesh, run.repaired.first_triangle);
+    diskify::write_cut_polylines(polylines, run.soup, mesh);
+  }
+  const auto& c = run.cut;
+  const double sqrt_area = c.area > 0.0 ? std::sqrt(c.area) : 1.0;
+  nlohmann::json j;
+  j["tool"] = "diskify-cut";
+  j["input"] = a.input;
+  j["outputs"] = {{"obj", output}, {"cut_polylines", polylines}};
+  j["options"] = {{"metric", a.metric},
+                  {"weight", a.weight},
+                  {"samples", o.segment.samples},
+                  {"refine_samples", o.segment.refine_samples},
+                  {"threshold", c.segmentation.threshold},
+                  {"merge", o.segment.merge},
+                  {"prune", o.graph.prune},
+                  {"seed", o.segment.seed}};
+  j["repair"] = tools::repair_json(run.repaired.report);
+  j["mesh"] = {{"vertices_after_cut", mesh.n_vertices()}, {"faces", mesh.n_faces()}};
+  j["segmentation"] = {{"regions", c.segmentation.regions},
+                       {"refined_regions", c.segmentation.refined_regions},
+                       {"extra_splits", c.extra_splits},
+                       {"regions_used", c.graph.regions}};
+  j["cut"] = {{"segments", c.graph.segments.size()},
+              {"tree_segments", c.graph.tree_segments},
+              {"cut_segments", c.graph.cut_segments},
+              {"pruned_edges", c.graph.pruned_edges},
+              {"cut_edges", c.cut.cut_edges},
+              {"new_vertices", c.cut.new_vertices},
+              {"cut_length", c.graph.cut_length},
+              {"cut_length_normalized", c.graph.cut_length / sqrt_area},
+              {"disks", c.components}};
+  j["parameterization"] = {{"method", "tutte"},
+                           {"boundary", "circle"},
+                           {"flipped_triangles", run.parameterization.flipped_triangles},
+                           {"degenerate_triangles", run.parameterization.degenerate_triangles}};
+  j["packing"] = {{"method", "grid"},
+                  {"grid_side", run.packing.grid_side},
+                  {"utilization", run.packing.utilization}};
+  j["seconds"] = tools::seconds_json(run.seconds);
+  diskify::write_file_atomically(report, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+
+  if (!a.quiet) {
+    double total = 0.0;
+    for (auto& [name, t] : run.seconds) total += t;
+    std::fprintf(stderr,
+                 "diskify-cut: %s\n"
+                 "  input      %zu vertices, %zu faces\n"
+                 "  regions    %zu disks used (%zu segments, %zu in the tree)\n"
+                 "  cut        %zu edges, length %.4g (%.3f normalized), %zu pruned\n"
+                 "  result     %zu disk%s, %zu flipped / %zu degenerate UV triangles\n"
+                 "  time       %.3f s\n"
+                 "  wrote      %s, %s, %s\n",
+                 a.input.c_str(), run.repaired.report.input_vertices,
+                 run.repaired.report.input_faces, c.graph.regions, c.graph.segments.size(),
+                 c.graph.tree_segments, c.cut.cut_edges, c.graph.cut_length,
+                 c.graph.cut_length / sqrt_area, c.graph.pruned_edges, c.components,
+                 c.components == 1 ? "" : "s", run.parameterization.flipped_triangles,
+                 run.parameterization.degenerate_triangles, total, output.c_str(),
+                 polylines.c_str(), report.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "diskify-cut: cut every connected component of a triangle mesh open into one topological "
+      "disk along region boundaries (Algorithm 3), and unwrap it with Tutte's embedding.\nWrites "
+      "an OBJ with the input's own vertices and faces plus per-corner UVs (seams show as "
+      "different vt on the two sides of a cut edge), the cut as OBJ polylines (.cut.obj) and a "
+      "JSON report."};
+  Args a;
+  app.add_option("INPUT", a.input, "input mesh (.obj .off .ply .stl)")->required();
+  app.add_option("-o,--output", a.output,
+                 "output OBJ (default: <input name>_cut.obj in the current folder)");
+  app.add_option("--metric", a.metric, "distance for the disk segmentation: geodesic or isophotic")
+      ->check(CLI::IsMember({"geodesic", "isophotic"}))
+      ->capture_default_str();
+  app.add_option("--weight", a.weight,
+                 "boundary weight of the spanning tree: length (short cut) or sharpness (cut "
+                 "along sharp features)")
+      ->check(CLI::IsMember({"length", "sharpness"}))
+      ->capture_default_str();
+  app.add_option("--samples", a.samples, "initial samples: auto = 2(g+1) per component, or N")
+      ->capture_default_str();
+  app.add_option("--refine-samples", a.refine_samples, "samples per split, at least 2")
+      ->capture_default_str();
+  app.add_option("--threshold", a.threshold,
+                 "merge threshold of the segmentation (default: eps_5 or 0.01 by metric)");
+  app.add_flag("--no-merge", a.no_merge, "build the cut from the refined Voronoi disks, unmerged");
+  app.add_flag("--no-prune", a.no_prune, "keep dangling branches of the cut (longer cut)");
+  app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")
+      ->capture_default_str();
+  app.add_flag("-q,--quiet", a.quiet, "print nothing but errors");
+  app.add_option("--report", a.report, "JSON report path (default: next to the output, .json)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return run(a);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "diskify-cut: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,152 @@
+// diskify-segment: cut a mesh into topological disks (charts) and write a first UV atlas.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "common.hpp"
+#include "diskify/error.hpp"
+
+namespace {
+
+struct Args {
+  std::string input, output, report;
+  std::string metric = "geodesic";
+  std::string samples = "auto";
+  int refine_samples = 5;
+  double threshold = -1.0;
+  bool no_merge = false;
+  std::uint64_t seed = 0;
+  bool quiet = false;
+};
+
+int run(const Args& a) {
+  diskify::SegmentOptions o;
+  o.metric = diskify::parse_metric(a.metric);
+  o.samples = tools::parse_samples("--samples", a.samples);
+  if (a.refine_samples < 2)
+    throw diskify::Error(diskify::ErrorCode::invalid_option,
+                         "--refine-samples: must be at least 2 (got " +
+                             std::to_string(a.refine_samples) + ")");
+  o.refine_samples = a.refine_samples;
+  o.threshold = a.threshold;
+  o.merge = !a.no_merge;
+  o.seed = a.seed;
+
+  const std::string output = a.output.empty() ? tools::stem(a.input) + "_segmented.obj" : a.output;
+  const std::string base = tools::strip_extension(output);
+  const std::string report = a.report.empty() ? base + ".json" : a.report;
+
+  auto progress = [&](const std::string& stage) {
+    if (!a.quiet) std::fprintf(stderr, "[diskify-segment] %s...\n", stage.c_str());
+  };
+  tools::SegmentRun run = tools::run_segment(a.input, o, true, progress);
+  diskify::Mesh& mesh = run.repaired.mesh;
+  {
+    progress("write");
+    tools::Stopwatch w(run.seconds, "write");
+    diskify::write_uv_obj(output, run.soup, mesh, run.repaired.first_triangle);
+    diskify::write_region_ids(base + ".regions.txt", run.soup, mesh, run.repaired.first_triangle);
+    diskify::write_region_ply(base + ".regions.ply", run.soup, mesh, run.repaired.first_triangle);
+  }
+  const auto& s = run.segmentation;
+  nlohmann::json j;
+  j["tool"] = "diskify-segment";
+  j["input"] = a.input;
+  j["outputs"] = {{"obj", output},
+                  {"region_ids", base + ".regions.txt"},
+                  {"region_ply", base + ".regions.ply"}};
+  j["options"] = {{"metric", a.metric},         {"samples", o.samples},
+                  {"refine_samples", o.refine_samples}, {"threshold", s.threshold},
+                  {"merge", o.merge},           {"seed", o.seed}};
+  j["repair"] = tools::repair_json(run.repaired.report);
+  j["mesh"] = {{"vertices", mesh.n_vertices()}, {"faces", mesh.n_faces()}};
+  j["segmentation"] = {{"initial_samples", s.initial_samples},
+                       {"voronoi_regions", s.voronoi_regions},
+                       {"refined_regions", s.refined_regions},
+                       {"refine_splits", s.refine_splits},
+                       {"merges", s.merges},
+                       {"regions", s.regions}};
+  j["regions"] = tools::region_statistics(mesh, s.regions);
+  j["parameterization"] = {{"method", "tutte"},
+                           {"boundary", "circle"},
+                           {"flipped_triangles", run.parameterization.flipped_triangles},
+                           {"degenerate_triangles", run.parameterization.degenerate_triangles}};
+  j["packing"] = {{"method", "grid"},
+                  {"grid_side", run.packing.grid_side},
+                  {"utilization", run.packing.utilization}};
+  j["seconds"] = tools::seconds_json(run.seconds);
+  diskify::write_file_atomically(report, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+
+  if (!a.quiet) {
+    double total = 0.0;
+    for (auto& [name, t] : run.seconds) total += t;
+    const auto& r = run.repaired.report;
+    std::fprintf(stderr,
+                 "diskify-segment: %s\n"
+                 "  input      %zu vertices, %zu faces (%zu polygons triangulated)\n"
+                 "  repair     %zu non-manifold edges, %zu misoriented edges, %zu split vertices,\n"
+                 "             %zu skipped faces, %zu degenerate faces, %zu components\n"
+                 "  regions    %zu Voronoi -> %zu disks (%zu splits) -> %zu charts (%zu merges)\n"
+                 "  seams      %.3f (length / sqrt(area))\n"
+                 "  uv         %zu flipped, %zu degenerate triangles; grid %dx%d, %.1f%% used\n"
+                 "  time       %.3f s\n"
+                 "  wrote      %s, %s.regions.{txt,ply}, %s\n",
+                 a.input.c_str(), r.input_vertices, r.input_faces, r.polygons_triangulated,
+                 r.nonmanifold_edges, r.misoriented_edges, r.split_vertices,
+                 r.skipped_repeated_index_faces + r.skipped_small_faces, r.degenerate_faces,
+                 r.components, s.voronoi_regions, s.refined_regions, s.refine_splits, s.regions,
+                 s.merges, tools::normalized_seam_length(mesh),
+                 run.parameterization.flipped_triangles, run.parameterization.degenerate_triangles,
+                 run.packing.grid_side, run.packing.grid_side, 100.0 * run.packing.utilization,
+                 total, output.c_str(), base.c_str(), report.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "diskify-segment: cut a triangle mesh into topological disks (charts) and write a UV "
+      "atlas.\nReads OBJ, OFF, PLY (ascii/binary) and STL; writes an OBJ with the input's own "
+      "vertices and faces plus per-corner UVs, the per-face region ids (.regions.txt), a PLY "
+      "colored by region (.regions.ply) and a JSON report."};
+  Args a;
+  app.add_option("INPUT", a.input, "input mesh (.obj .off .ply .stl)")->required();
+  app.add_option("-o,--output", a.output,
+                 "output OBJ (default: <input name>_segmented.obj in the current folder)");
+  app.add_option("--metric", a.metric,
+                 "distance on the dual graph: geodesic (eq. 5; merge by perimeter/area) or "
+                 "isophotic (eq. 6; merge by sharpness)")
+      ->check(CLI::IsMember({"geodesic", "isophotic"}))
+      ->capture_default_str();
+  app.add_option("--samples", a.samples,
+                 "initial farthest-point samples: a positive integer, or auto = 2(g+1) per "
+                 "component of genus g")
+      ->capture_default_str();
+  app.add_option("--refine-samples", a.refine_samples,
+                 "samples per split of a non-disk region (Algorithm 1), at least 2")
+      ->capture_default_str();
+  app.add_option("--threshold", a.threshold,
+                 "merge while the best score >= EPS; default: eps_5 = 0.7624 (geodesic) or "
+                 "0.01 (isophotic)");
+  app.add_flag("--no-merge", a.no_merge, "skip region merging (Algorithm 2)");
+  app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")
+      ->capture_default_str();
+  app.add_flag("-q,--quiet", a.quiet, "print nothing but errors");
+  app.add_option("--report", a.report, "JSON report path (default: next to the output, .json)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return run(a);
+  } catch (const diskify::Error& e) {
+    std::fprintf(stderr, "diskify-segment: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "diskify-segment: error: %s\n", e.what());
+    return 1;
+  }
+}
