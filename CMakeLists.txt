@@ -36,6 +36,7 @@ add_library(diskify STATIC
   lib/segment.cpp
   lib/cut_graph.cpp
   lib/cut.cpp
+  lib/metrics.cpp
 )
 add_library(diskify::diskify ALIAS diskify)
 target_include_directories(diskify PUBLIC

@@ -134,20 +134,21 @@ void validate_disks(const Mesh& mesh) {
   for (auto h : mesh.halfedges()) {
     const auto n = mesh.next_halfedge_handle(h);
     if (mesh.prev_halfedge_handle(n) != h || mesh.from_vertex_handle(n) != mesh.to_vertex_handle(h))
-      throw Error(ErrorCode::topology, "cut: broken halfedge links at halfedge " +
-                                           std::to_string(h.idx()));
+      throw Error(ErrorCode::topology,
+                  "cut: broken halfedge links at halfedge " + std::to_string(h.idx()));
   }
   for (auto v : mesh.vertices())
     if (!mesh.is_isolated(v) && !mesh.is_manifold(v))
-      throw Error(ErrorCode::topology, "cut: vertex " + std::to_string(v.idx()) + " is not manifold");
+      throw Error(ErrorCode::topology,
+                  "cut: vertex " + std::to_string(v.idx()) + " is not manifold");
   const ComponentTopology ct = component_topology(mesh);
   for (std::size_t c = 0; c < ct.components.size(); ++c) {
     const Topology& t = ct.components[c];
     if (!t.is_disk() || t.boundary_loops != 1)
-      throw Error(ErrorCode::topology,
-                  "cut: component " + std::to_string(c) + " is not a disk (chi " +
-                      std::to_string(t.euler()) + ", " + std::to_string(t.boundary_loops) +
-                      " boundary loops)");
+      throw Error(ErrorCode::topology, "cut: component " + std::to_string(c) +
+                                           " is not a disk (chi " + std::to_string(t.euler()) +
+                                           ", " + std::to_string(t.boundary_loops) +
+                                           " boundary loops)");
   }
 }
 
@@ -173,7 +174,10 @@ CutResult cut_to_disk(Mesh& mesh, const CutOptions& options) {
   const std::size_t nc = ct.components.size();
   // Disk components need no cut: one region each. Others need >= 3 regions (Theorem 1).
   std::vector<char> needs_cut(nc, 0);
-  for (std::size_t c = 0; c < nc; ++c) needs_cut[c] = !ct.components[c].is_disk();
+  const std::vector<char> short_boundary =
+      short_boundary_components(mesh, ct.face_component, nc, options.graph.min_roundness);
+  for (std::size_t c = 0; c < nc; ++c)
+    needs_cut[c] = !ct.components[c].is_disk() || short_boundary[c];
   {
     std::vector<int> disk_label(nc, -1);
     for (std::size_t f = 0; f < labels.size(); ++f) {
@@ -197,10 +201,9 @@ CutResult cut_to_disk(Mesh& mesh, const CutOptions& options) {
     bool changed = false;
     for (std::size_t c = 0; c < nc; ++c) {
       if (!needs_cut[c] || regions_of[c].size() >= 3) continue;
-      const int largest = *std::max_element(regions_of[c].begin(), regions_of[c].end(),
-                                            [&](int a, int b) {
-                                              return size[a] != size[b] ? size[a] < size[b] : a > b;
-                                            });
+      const int largest = *std::max_element(
+          regions_of[c].begin(), regions_of[c].end(),
+          [&](int a, int b) { return size[a] != size[b] ? size[a] < size[b] : a > b; });
       if (size[largest] < 2) {
         // Two faces glued along their three edges (a "pillow"): cutting two edges of one face
         // opens it into a disk with four boundary corners.
@@ -222,7 +225,8 @@ CutResult cut_to_disk(Mesh& mesh, const CutOptions& options) {
       const DualGraph dual = build_dual_graph(mesh, options.segment.metric);
       FpsVoronoi fps(dual);
       std::vector<int> cell;
-      const VoronoiResult vr = fps.partition(faces, 3, options.segment.seed + std::uint64_t(round), cell);
+      const VoronoiResult vr =
+          fps.partition(faces, 3, options.segment.seed + std::uint64_t(round), cell);
       for (std::size_t i = 0; i < faces.size(); ++i)
         if (cell[i] > 0) labels[faces[i]] = k + cell[i] - 1;
       k += vr.cells - 1;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/kruskal_min_spanning_tree.hpp>
+#include <cmath>
 #include <iterator>
 #include <numeric>
 #include <tuple>
@@ -16,8 +17,10 @@ namespace diskify {
 
 const char* to_string(BoundaryWeight weight) {
   switch (weight) {
-    case BoundaryWeight::length: return "length";
-    case BoundaryWeight::sharpness: return "sharpness";
+    case BoundaryWeight::length:
+      return "length";
+    case BoundaryWeight::sharpness:
+      return "sharpness";
   }
   return "?";
 }
@@ -37,11 +40,13 @@ int find_root(std::vector<int>& parent, int x) {
 }
 
 /// Removes dangling branches of the cut: repeatedly drops a cut edge whose endpoint has cut
-/// degree 1 and lies inside the mesh. A closed component keeps at least two cut edges (a sphere
-/// must still be opened, and a two-edge slit keeps a boundary of four vertices).
+/// degree 1 and lies inside the mesh, in components where `prunable` is set. A closed component
+/// keeps at least two cut edges (a sphere must still be opened, and a two-edge slit keeps a
+/// boundary of four vertices).
 std::size_t prune_cut(const Mesh& mesh, std::vector<char>& cut, const std::vector<int>& component,
                       std::vector<std::size_t>& component_cut_edges,
-                      const std::vector<char>& component_closed) {
+                      const std::vector<char>& component_closed,
+                      const std::vector<char>& prunable) {
   std::vector<int> degree(mesh.n_vertices(), 0);
   for (auto e : mesh.edges())
     if (cut[e.idx()]) {
@@ -62,7 +67,7 @@ std::size_t prune_cut(const Mesh& mesh, std::vector<char>& cut, const std::vecto
       if (!cut[e.idx()]) continue;
       const int c = component[mesh.face_handle(h).is_valid() ? mesh.face_handle(h).idx()
                                                              : mesh.opposite_face_handle(h).idx()];
-      if (component_closed[c] && component_cut_edges[c] <= 2) break;
+      if (!prunable[c] || (component_closed[c] && component_cut_edges[c] <= 2)) break;
       cut[e.idx()] = 0;
       --component_cut_edges[c];
       ++pruned;
@@ -76,6 +81,19 @@ std::size_t prune_cut(const Mesh& mesh, std::vector<char>& cut, const std::vecto
 }
 
 }  // namespace
+
+std::vector<char> short_boundary_components(const Mesh& mesh, const std::vector<int>& component,
+                                            std::size_t components, double min_roundness) {
+  std::vector<double> perimeter(components, 0.0), area(components, 0.0);
+  for (auto f : mesh.faces()) area[component[f.idx()]] += mesh.calc_face_area(f);
+  for (auto h : mesh.halfedges())
+    if (mesh.is_boundary(h))
+      perimeter[component[mesh.opposite_face_handle(h).idx()]] += mesh.calc_edge_length(h);
+  std::vector<char> result(components, 0);
+  for (std::size_t c = 0; c < components; ++c)
+    result[c] = min_roundness > 0.0 && perimeter[c] < min_roundness * std::sqrt(area[c]);
+  return result;
+}
 
 CutGraphResult compute_cut_graph(const Mesh& mesh, const std::vector<int>& labels,
                                  const CutGraphOptions& options) {
@@ -168,10 +186,9 @@ CutGraphResult compute_cut_graph(const Mesh& mesh, const std::vector<int>& label
   // Line 11: minimum spanning tree (a forest over several components) with Kruskal. Weights are
   // (w, segment id) pairs so that ties break by id on every platform.
   using Weight = std::pair<double, int>;
-  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS,
-                                      boost::no_property,
-                                      boost::property<boost::edge_weight_t, Weight,
-                                                      boost::property<boost::edge_index_t, int>>>;
+  using Graph = boost::adjacency_list<
+      boost::vecS, boost::vecS, boost::undirectedS, boost::no_property,
+      boost::property<boost::edge_weight_t, Weight, boost::property<boost::edge_index_t, int>>>;
   Graph g(static_cast<std::size_t>(k));
   for (std::size_t i = 0; i < result.segments.size(); ++i) {
     const auto& s = result.segments[i];
@@ -198,13 +215,21 @@ CutGraphResult compute_cut_graph(const Mesh& mesh, const std::vector<int>& label
   if (options.prune) {
     const ComponentTopology ct = component_topology(mesh);
     std::vector<std::size_t> component_cut(ct.components.size(), 0);
-    std::vector<char> closed(ct.components.size(), 0);
-    for (std::size_t c = 0; c < ct.components.size(); ++c)
+    std::vector<char> closed(ct.components.size(), 0), prunable(ct.components.size(), 1);
+    const std::vector<char> short_boundary = short_boundary_components(
+        mesh, ct.face_component, ct.components.size(), options.min_roundness);
+    for (std::size_t c = 0; c < ct.components.size(); ++c) {
       closed[c] = ct.components[c].boundary_edges == 0;
+      // A closed genus-0 component is opened by a tree-shaped cut, which pruning would shrink
+      // to a two-edge slit: a disk whose tiny boundary makes any Tutte or harmonic map squeeze
+      // almost every triangle to nothing. Its cut stays as the spanning tree leaves it; so does
+      // that of a component with a short boundary.
+      prunable[c] = !(closed[c] && ct.genus(c) == 0) && !short_boundary[c];
+    }
     for (auto e : mesh.edges())
       if (cut[e.idx()])
         ++component_cut[ct.face_component[mesh.face_handle(mesh.halfedge_handle(e, 0)).idx()]];
-    result.pruned_edges = prune_cut(mesh, cut, ct.face_component, component_cut, closed);
+    result.pruned_edges = prune_cut(mesh, cut, ct.face_component, component_cut, closed, prunable);
   }
   for (auto e : mesh.edges())
     if (cut[e.idx()]) {

@@ -9,8 +9,10 @@ namespace diskify {
 
 const char* to_string(Metric metric) {
   switch (metric) {
-    case Metric::geodesic: return "geodesic";
-    case Metric::isophotic: return "isophotic";
+    case Metric::geodesic:
+      return "geodesic";
+    case Metric::isophotic:
+      return "isophotic";
   }
   return "?";
 }
@@ -80,7 +82,8 @@ DualGraph build_dual_graph(const Mesh& mesh, Metric metric) {
     mean = dual.weight.empty() ? 1.0 : mean / double(dual.weight.size());
     const double tie = mean > 0.0 ? 1e-6 / mean : 0.0;
     std::vector<Vec3> normals(nf);
-    for (std::size_t fi = 0; fi < nf; ++fi) normals[fi] = unit_normal(mesh, OpenMesh::FaceHandle(int(fi)));
+    for (std::size_t fi = 0; fi < nf; ++fi)
+      normals[fi] = unit_normal(mesh, OpenMesh::FaceHandle(int(fi)));
     for (std::size_t i = 0; i < edges.size(); ++i) {
       const double dot = normals[edges[i].first] | normals[edges[i].second];
       // eq. (6); the clamp keeps rounding from making the weight negative
@@ -89,7 +92,7 @@ DualGraph build_dual_graph(const Mesh& mesh, Metric metric) {
     }
   }
   dual.graph = DualGraph::Graph(boost::edges_are_sorted, edges.begin(), edges.end(),
-                               static_cast<std::uint32_t>(nf));
+                                static_cast<std::uint32_t>(nf));
   return dual;
 }
 

@@ -32,6 +32,14 @@
 //    exact coordinate (as OpenMesh does, so the manifest's vertex counts hold), but faces that
 //    become degenerate are kept, for repair to count.
 
+// OpenMesh's VectorT default constructor leaves its values uninitialised, and GCC 12 at -O2
+// may then warn inside OpenMesh::PropertyT<VectorT<double, N>>::push_back (instantiated by
+// any use of the mesh), reporting a libstdc++ header line, depending on inlining. A false
+// positive (the value is overwritten before use), silenced for this file.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include "diskify/io.hpp"
 
 #include <unistd.h>
@@ -104,10 +112,10 @@ std::string read_file(const std::string& path) {
 /// Parses a double at [p, end) (no leading blanks). Accepts a leading '+', "nan" and "inf"
 /// (returned as such: the caller checks finiteness); an overflowing literal becomes +-inf and
 /// an underflowing one is rounded like strtod does. Returns false if there is no number or it is
-/// followed by something other than a blank or the end.
+/// followed by something other than a blank, a '#' (comment) or the end.
 bool parse_double(const char*& p, const char* end, double& out) {
   const char* q = p;
-  if (q < end && *q == '+') ++q;
+  if (q + 1 < end && *q == '+' && q[1] != '-' && q[1] != '+') ++q;
   auto r = std::from_chars(q, end, out);
   if (r.ec == std::errc::result_out_of_range) {
     std::string copy(q, r.ptr);
@@ -115,18 +123,20 @@ bool parse_double(const char*& p, const char* end, double& out) {
   } else if (r.ec != std::errc()) {
     return false;
   }
-  if (r.ptr < end && !is_space(*r.ptr) && *r.ptr != '\n') return false;
+  if (r.ptr < end && !is_space(*r.ptr) && *r.ptr != '\n' && *r.ptr != '#') return false;
   p = r.ptr;
   return true;
 }
 
-/// Parses a (signed) integer token; true if it is followed by a blank, '/', '\n' or the end.
+/// Parses a (signed) integer token; true if it is followed by a blank, '/', '#', '\n' or the
+/// end.
 bool parse_int(const char*& p, const char* end, long long& out) {
   const char* q = p;
-  if (q < end && *q == '+') ++q;
+  if (q + 1 < end && *q == '+' && q[1] != '-' && q[1] != '+') ++q;
   auto r = std::from_chars(q, end, out);
   if (r.ec != std::errc()) return false;
-  if (r.ptr < end && !is_space(*r.ptr) && *r.ptr != '\n' && *r.ptr != '/') return false;
+  if (r.ptr < end && !is_space(*r.ptr) && *r.ptr != '\n' && *r.ptr != '/' && *r.ptr != '#')
+    return false;
   p = r.ptr;
   return true;
 }
@@ -211,10 +221,11 @@ Soup read_obj(const std::string& path, const std::string& data) {
   const char *b, *e;
   while (lines.next(b, e)) {
     const int line = lines.line();
-    // Line continuation: a '\' at the end of a line joins the next one.
+    // Line continuation: a '\' at the end of a line joins the next one (not for comments,
+    // which often end in a Windows path).
     const char* t = e;
     while (t > b && is_space(t[-1])) --t;
-    if (t > b && t[-1] == '\\') {
+    if (t > b && t[-1] == '\\' && *skip_blanks(b, t) != '#') {
       joined.assign(b, t - 1);
       while (lines.next(b, e)) {
         t = e;
@@ -321,7 +332,10 @@ Soup read_off(const std::string& path, const std::string& data) {
     const std::string rest = keyword.substr(i);
     if (rest == "4OFF" || rest == "nOFF" || rest == "4nOFF")
       fail(ErrorCode::parse, path, "unsupported OFF variant '" + keyword + "' (only 3D OFF)");
-    if (rest != "OFF")
+    if (rest.size() > 3 && rest.compare(0, 3, "OFF") == 0 &&
+        std::isdigit(static_cast<unsigned char>(rest[3])))
+      p = kw + i + 3;  // "OFF490 976 0": counts glued to the keyword (a known ModelNet defect)
+    else if (rest != "OFF")
       fail(ErrorCode::parse, path,
            "not an OFF file (first keyword is " + quote_token(kw, q) + ", expected 'OFF')");
   }
@@ -437,6 +451,11 @@ class Welder {
   std::unordered_map<Key, int, Hash> ids_;
 };
 
+#if defined(__BYTE_ORDER__)
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
+              "the binary STL reader assumes little-endian");
+#endif
+
 Soup read_stl_binary(const std::string& path, const std::string& data, std::uint32_t n) {
   Soup soup;
   Welder weld(soup);
@@ -546,15 +565,10 @@ Soup read_stl(const std::string& path, const std::string& data) {
   std::size_t i = 0;
   while (i < data.size() && std::isspace(static_cast<unsigned char>(data[i]))) ++i;
   if (lower(data.substr(i, 5)) == "solid") {
-    // A binary STL may also begin with "solid": ascii files are text, binary ones have NULs or
-    // high bytes in their first facets.
+    // A binary STL may also begin with "solid": an ascii file has no NUL bytes, a binary one
+    // practically always has some in its first facets (attribute bytes, zero coordinates).
     const std::size_t probe = std::min<std::size_t>(data.size(), 4096);
-    bool text = true;
-    for (std::size_t k = 0; k < probe && text; ++k) {
-      const unsigned char c = static_cast<unsigned char>(data[k]);
-      text = c == '\n' || c == '\r' || c == '\t' || (c >= 32 && c < 127);
-    }
-    if (text) return read_stl_ascii(path, data);
+    if (std::memchr(data.data(), '\0', probe) == nullptr) return read_stl_ascii(path, data);
   }
   if (data.size() < 84)
     fail(ErrorCode::parse, path, "not an STL file (too short for binary STL, no 'solid' keyword)");
@@ -570,43 +584,44 @@ Soup read_stl(const std::string& path, const std::string& data) {
 // PLY through OpenMesh
 // ------------------------------------------------------------------------------------------
 
-/// Routes omerr/omlog/omout into a string while alive (OpenMesh prints reader diagnostics there).
-/// Not thread-safe: OpenMesh's streams are process-global.
+/// Captures what OpenMesh prints (reader diagnostics go to omerr / omlog, which forward to
+/// std::cerr / std::clog) while alive, by swapping the stream buffers of std::cerr and
+/// std::clog. (Re-connecting OpenMesh's multiplexed streams instead would leak: its
+/// mostream::disconnect never frees the target it allocated in connect.) Not thread-safe:
+/// these streams are process-global.
 class OpenMeshLogCapture {
  public:
-  OpenMeshLogCapture() {
-    err_ = omerr().disconnect(std::cerr);
-    log_ = omlog().disconnect(std::clog);
-    out_ = omout().disconnect(std::cout);
-    omerr().connect(buffer_);
-    omlog().connect(buffer_);
-    omout().connect(buffer_);
-  }
+  OpenMeshLogCapture()
+      : old_err_(std::cerr.rdbuf(buffer_.rdbuf())), old_log_(std::clog.rdbuf(buffer_.rdbuf())) {}
   ~OpenMeshLogCapture() {
     flush();
-    omerr().disconnect(buffer_);
-    omlog().disconnect(buffer_);
-    omout().disconnect(buffer_);
-    if (err_) omerr().connect(std::cerr);
-    if (log_) omlog().connect(std::clog);
-    if (out_) omout().connect(std::cout);
+    std::cerr.rdbuf(old_err_);
+    std::clog.rdbuf(old_log_);
   }
   OpenMeshLogCapture(const OpenMeshLogCapture&) = delete;
   OpenMeshLogCapture& operator=(const OpenMeshLogCapture&) = delete;
 
-  /// The distinct messages so far, on one line.
+  /// The distinct messages so far, on one line. The PLY reader's header warnings ("Unsupported
+  /// keyword : obj_info", "unsupported element type: camera") are left out when there is
+  /// anything else to say.
   std::string text() {
     flush();
     std::istringstream in(buffer_.str());
-    std::vector<std::string> seen;
-    std::string line, out;
+    std::vector<std::string> messages, warnings;
+    std::string line;
     while (std::getline(in, line)) {
       while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back())))
         line.pop_back();
-      if (line.empty() || std::find(seen.begin(), seen.end(), line) != seen.end()) continue;
-      seen.push_back(line);
+      if (line.empty()) continue;
+      const bool warning = line.rfind("Unsupported keyword", 0) == 0 ||
+                           line.find("unsupported element type") != std::string::npos;
+      auto& list = warning ? warnings : messages;
+      if (std::find(list.begin(), list.end(), line) == list.end()) list.push_back(line);
+    }
+    std::string out;
+    for (const std::string& m : messages.empty() ? warnings : messages) {
       if (!out.empty()) out += "; ";
-      out += line;
+      out += m;
       if (out.size() > 300) {
         out += " ...";
         break;
@@ -616,13 +631,13 @@ class OpenMeshLogCapture {
   }
 
  private:
-  void flush() {
-    omerr().flush();
+  static void flush() {
+    omerr().flush();  // OpenMesh buffers up to '\n'
     omlog().flush();
-    omout().flush();
   }
   std::ostringstream buffer_;
-  bool err_ = false, log_ = false, out_ = false;
+  std::streambuf* old_err_;
+  std::streambuf* old_log_;
 };
 
 /// BaseImporter that records what the reader passes, verbatim: no dedup, no manifold checks.
@@ -980,13 +995,14 @@ void write_file_atomically(const std::string& path,
     failure("cannot rename '" + tmp + "': " + std::strerror(errno));
 }
 
-void write_uv_obj(const std::string& path, const Soup& soup, Mesh& mesh,
-                  const std::vector<int>& first_triangle) {
+UvMesh make_uv_mesh(const Soup& soup, Mesh& mesh, const std::vector<int>& first_triangle) {
+  const std::string path = "UV mesh";
   auto uv = halfedge_uv(mesh);
   auto vorigin = vertex_origin(mesh);
+  auto region = face_region(mesh);
 
-  // Pass 1: the vt index of every output corner, deduplicated per (mesh vertex, exact UV bits)
-  // and numbered in order of first use. -1 marks a corner of a skipped face (the shared vt 0 0).
+  // The vt index of every output corner, deduplicated per (mesh vertex, exact UV bits) and
+  // numbered in order of first use. -1 marks a corner of a skipped face (the shared vt 0 0).
   struct Key {
     int vertex;
     std::uint64_t u, v;
@@ -1000,17 +1016,22 @@ void write_uv_obj(const std::string& path, const Soup& soup, Mesh& mesh,
       return static_cast<std::size_t>(h);
     }
   };
+  UvMesh out;
+  out.points = soup.points;
   std::unordered_map<Key, int, KeyHash> vt_of;
-  std::vector<Vec2> vts;
-  std::vector<int> corner_vt;
   bool needs_zero_vt = false;
   vt_of.reserve(mesh.n_vertices() + mesh.n_vertices() / 4);
-  corner_vt.reserve(3 * mesh.n_faces());
+  out.triangles.reserve(mesh.n_faces());
+  out.uv_triangles.reserve(mesh.n_faces());
+  out.region.reserve(mesh.n_faces());
   for_each_output_triangle(path, soup, mesh, first_triangle, [&](const OutputTriangle& t) {
-    for (int c : t.corners) {
+    std::array<int, 3> corners{}, vts{};
+    for (int k = 0; k < 3; ++k) {
+      const int c = t.corners[k];
+      corners[k] = c;
       if (!t.face.is_valid()) {
         needs_zero_vt = true;
-        corner_vt.push_back(-1);
+        vts[k] = -1;
         continue;
       }
       OpenMesh::HalfedgeHandle found;
@@ -1027,13 +1048,25 @@ void write_uv_obj(const std::string& path, const Soup& soup, Mesh& mesh,
       Key key{mesh.to_vertex_handle(found).idx(), 0, 0};
       std::memcpy(&key.u, &p[0], sizeof key.u);
       std::memcpy(&key.v, &p[1], sizeof key.v);
-      auto it = vt_of.emplace(key, static_cast<int>(vts.size())).first;
-      if (it->second == static_cast<int>(vts.size())) vts.push_back(p);
-      corner_vt.push_back(it->second);
+      auto it = vt_of.emplace(key, static_cast<int>(out.uvs.size())).first;
+      if (it->second == static_cast<int>(out.uvs.size())) out.uvs.push_back(p);
+      vts[k] = it->second;
     }
+    out.triangles.push_back(corners);
+    out.uv_triangles.push_back(vts);
+    out.region.push_back(t.face.is_valid() ? region[t.face] : -1);
   });
-  const int zero_vt = static_cast<int>(vts.size());  // the extra "vt 0 0", 0-based
+  if (needs_zero_vt) {
+    const int zero_vt = static_cast<int>(out.uvs.size());
+    out.uvs.push_back(Vec2(0.0, 0.0));
+    for (auto& t : out.uv_triangles)
+      for (int& c : t)
+        if (c < 0) c = zero_vt;
+  }
+  return out;
+}
 
+void write_uv_obj(const std::string& path, const UvMesh& m) {
   write_file_atomically(path, [&](std::ostream& out) {
     std::string buf;
     buf.reserve(1 << 20);
@@ -1044,7 +1077,7 @@ void write_uv_obj(const std::string& path, const Soup& soup, Mesh& mesh,
       }
     };
     buf += "# diskify\n";
-    for (const Vec3& p : soup.points) {
+    for (const Vec3& p : m.points) {
       buf += "v ";
       append_double(buf, p[0]);
       buf += ' ';
@@ -1054,7 +1087,7 @@ void write_uv_obj(const std::string& path, const Soup& soup, Mesh& mesh,
       buf += '\n';
       drain(false);
     }
-    for (const Vec2& t : vts) {
+    for (const Vec2& t : m.uvs) {
       buf += "vt ";
       append_double(buf, t[0]);
       buf += ' ';
@@ -1062,21 +1095,65 @@ void write_uv_obj(const std::string& path, const Soup& soup, Mesh& mesh,
       buf += '\n';
       drain(false);
     }
-    if (needs_zero_vt) buf += "vt 0 0\n";
-    std::size_t corner = 0;
-    for_each_output_triangle(path, soup, mesh, first_triangle, [&](const OutputTriangle& t) {
+    for (std::size_t i = 0; i < m.triangles.size(); ++i) {
       buf += 'f';
-      for (int c : t.corners) {
-        const int vt = corner_vt[corner++];
+      for (int k = 0; k < 3; ++k) {
         buf += ' ';
-        append_int(buf, c + 1);
+        append_int(buf, m.triangles[i][k] + 1);
         buf += '/';
-        append_int(buf, (vt < 0 ? zero_vt : vt) + 1);
+        append_int(buf, m.uv_triangles[i][k] + 1);
       }
       buf += '\n';
       drain(false);
-    });
+    }
     drain(true);
+  });
+}
+
+void write_uv_obj(const std::string& path, const Soup& soup, Mesh& mesh,
+                  const std::vector<int>& first_triangle) {
+  write_uv_obj(path, make_uv_mesh(soup, mesh, first_triangle));
+}
+
+void write_cut_polylines(const std::string& path, const Soup& soup, Mesh& mesh) {
+  auto cut = edge_cut(mesh);
+  auto origin = vertex_origin(mesh);
+  std::vector<std::pair<int, int>> edges;
+  for (auto e : mesh.edges()) {
+    if (!cut[e]) continue;
+    const auto h = mesh.halfedge_handle(e, 0);
+    const int a = origin[mesh.from_vertex_handle(h)], b = origin[mesh.to_vertex_handle(h)];
+    edges.emplace_back(std::min(a, b), std::max(a, b));
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<int> local(soup.n_vertices(), -1), used;
+  for (auto& [a, b] : edges)
+    for (int v : {a, b})
+      if (local[v] < 0) {
+        local[v] = static_cast<int>(used.size());
+        used.push_back(v);
+      }
+  write_file_atomically(path, [&](std::ostream& out) {
+    std::string buf = "# diskify cut network: " + std::to_string(edges.size()) + " edges\n";
+    for (int v : used) {
+      const Vec3& p = soup.points[v];
+      buf += "v ";
+      append_double(buf, p[0]);
+      buf += ' ';
+      append_double(buf, p[1]);
+      buf += ' ';
+      append_double(buf, p[2]);
+      buf += '\n';
+    }
+    for (auto& [a, b] : edges) {
+      buf += "l ";
+      append_int(buf, local[a] + 1);
+      buf += ' ';
+      append_int(buf, local[b] + 1);
+      buf += '\n';
+    }
+    out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
   });
 }
 

@@ -27,7 +27,8 @@ std::vector<double> vertex_sharpness(const Mesh& mesh) {
       // angle at to_vertex(h) between the incoming and outgoing edges
       const auto v = mesh.to_vertex_handle(h);
       const Vec3 a = mesh.point(mesh.from_vertex_handle(h)) - mesh.point(v);
-      const Vec3 b = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h))) - mesh.point(v);
+      const Vec3 b =
+          mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h))) - mesh.point(v);
       const double na = a.norm(), nb = b.norm();
       if (na > 0.0 && nb > 0.0) {
         const double c = std::clamp((a | b) / (na * nb), -1.0, 1.0);
@@ -88,6 +89,7 @@ class Merger {
     return n;
   }
   void evaluate(int r);
+  void drain();
   void merge(int a, int b);
 
   const Mesh& mesh_;
@@ -97,8 +99,16 @@ class Merger {
   std::vector<int> parent_;
   std::vector<unsigned> version_;
   std::vector<double> area_;
+  std::vector<double> perimeter_;  // boundary length of each region (mesh boundary included)
+  bool round_enough(int r, int j, double shared) const {
+    const double p = perimeter_[r] + perimeter_[j] - 2.0 * shared, a = area_[r] + area_[j];
+    return p >= options_.min_roundness * std::sqrt(a);
+  }
   std::vector<OpenMesh::HalfedgeHandle> start_;  // a boundary halfedge of each region
   std::vector<double> sharpness_;
+  bool small_phase_ = false;            // second pass: absorb small charts
+  std::vector<int> component_;          // connected component per region
+  std::vector<double> component_area_;  // per component
   // Per-neighbour accumulators of evaluate(), indexed by region id.
   std::vector<int> acc_vertices_, acc_edges_;
   std::vector<double> acc_length_, acc_sharp_;
@@ -114,6 +124,7 @@ void Merger::evaluate(int r) {
     if (acc_vertices_[j] == 0 && acc_edges_[j] == 0) touched_.push_back(j);
   };
   std::vector<int> around;
+  double perimeter = 0.0;
   const auto h0 = start_[r];
   auto h = h0;
   std::size_t steps = 0;
@@ -134,19 +145,32 @@ void Merger::evaluate(int r) {
     }
     // Loop edge: shared with the region on the other side (none on the mesh boundary).
     const int o = region_of(mesh_.opposite_face_handle(h));
+    const double length = mesh_.calc_edge_length(h);
+    perimeter += length;
     if (o >= 0) {
       touch(o);
       ++acc_edges_[o];
-      acc_length_[o] += mesh_.calc_edge_length(h);
+      acc_length_[o] += length;
     }
     h = next_on_boundary(h, r);
   } while (h != h0);
 
+  perimeter_[r] = perimeter;
   for (int j : touched_) {
     // The intersection lies on r's boundary circle; unless it is the whole circle it is a union
     // of arcs and points, each with V - E = 1. So chi(S_r n S_j) = V - E = 1 <=> one segment.
-    const bool segment = acc_edges_[j] >= 1 && acc_vertices_[j] - acc_edges_[j] == 1;
-    if (segment) {
+    // A neighbour not evaluated yet has no perimeter; its own evaluation pushes the pair.
+    const bool segment = acc_edges_[j] >= 1 && acc_vertices_[j] - acc_edges_[j] == 1 &&
+                         perimeter_[j] > 0.0 && round_enough(r, j, acc_length_[j]);
+    if (segment && small_phase_) {
+      const double small = std::min(area_[r], area_[j]);
+      if (small < options_.small_chart * component_area_[component_[r]]) {
+        const int a = std::min(r, j), b = std::max(r, j);
+        const double score = small > 0.0 ? acc_length_[j] / std::sqrt(small)
+                                         : std::numeric_limits<double>::infinity();
+        queue_.push({score, a, b, version_[a], version_[b]});
+      }
+    } else if (segment) {
       double score;
       if (options_.score == MergeScore::perimeter_area) {
         const double a = std::max(area_[r], area_[j]);
@@ -193,6 +217,17 @@ void Merger::merge(int a, int b) {
   ++result_.merges;
 }
 
+void Merger::drain() {
+  while (!queue_.empty()) {
+    const Candidate c = queue_.top();
+    queue_.pop();
+    if (parent_[c.a] != c.a || parent_[c.b] != c.b) continue;
+    if (version_[c.a] != c.version_a || version_[c.b] != c.version_b) continue;  // stale
+    merge(c.a, c.b);
+    evaluate(c.a);
+  }
+}
+
 MergeResult Merger::run() {
   const int k = compact_labels(labels_);
   result_.regions_in = std::size_t(k);
@@ -201,6 +236,7 @@ MergeResult Merger::run() {
   std::iota(parent_.begin(), parent_.end(), 0);
   version_.assign(std::size_t(k), 0);
   area_.assign(std::size_t(k), 0.0);
+  perimeter_.assign(std::size_t(k), 0.0);
   start_.assign(std::size_t(k), OpenMesh::HalfedgeHandle());
   acc_vertices_.assign(std::size_t(k), 0);
   acc_edges_.assign(std::size_t(k), 0);
@@ -222,14 +258,24 @@ MergeResult Merger::run() {
   if (auto bad = non_disk_regions(mesh_, labels_, k); !bad.empty())
     throw Error(ErrorCode::topology, "merge: region " + std::to_string(bad[0]) + " is not a disk");
   for (int r = 0; r < k; ++r) evaluate(r);
-  while (!queue_.empty()) {  // Algorithm 2: pop the best pair while its score >= threshold
-    const Candidate c = queue_.top();
-    queue_.pop();
-    if (parent_[c.a] != c.a || parent_[c.b] != c.b) continue;
-    if (version_[c.a] != c.version_a || version_[c.b] != c.version_b) continue;  // stale
-    merge(c.a, c.b);
-    evaluate(c.a);
+  drain();  // Algorithm 2: pop the best pair while its score >= threshold
+  const std::size_t merges = result_.merges;
+  if (options_.small_chart > 0.0) {
+    small_phase_ = true;
+    const ComponentTopology ct = component_topology(mesh_);
+    component_.assign(std::size_t(k), 0);
+    component_area_.assign(ct.components.size(), 0.0);
+    for (auto f : mesh_.faces()) {
+      const int c = ct.face_component[f.idx()];
+      component_[labels_[f.idx()]] = c;
+      component_area_[std::size_t(c)] += mesh_.calc_face_area(f);
+    }
+    for (int r = 0; r < k; ++r)
+      if (parent_[r] == r) evaluate(r);
+    drain();
   }
+  result_.small_merges = result_.merges - merges;
+  result_.merges = merges;
   for (int& l : labels_) l = find(l);
   result_.regions = std::size_t(compact_labels(labels_));
   // Exit check: merging kept every region a disk (eq. 3).

@@ -52,7 +52,8 @@ RefineResult refine_to_disks(const Mesh& mesh, const DualGraph& dual, std::vecto
   };
   std::deque<Work> queue;
   for (int r = 0; r < k; ++r)
-    queue.push_back({std::vector<int>(order.begin() + offsets[r], order.begin() + offsets[r + 1]), 0});
+    queue.push_back(
+        {std::vector<int>(order.begin() + offsets[r], order.begin() + offsets[r + 1]), 0});
 
   FaceSetTopology topo(mesh);
   FpsVoronoi voronoi(dual);

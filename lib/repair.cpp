@@ -15,11 +15,21 @@
 //     (union-find). Each corner has at most two glued edges at its vertex, so every class is a
 //     fan (a path or a cycle of triangles) and becomes one mesh vertex.
 //  4. Mesh vertices are created by (input vertex, smallest corner id), then the triangles are
-//     added in order. Should OpenMesh refuse a triangle (possible only when two fans of the
-//     same two input vertices end up sharing both mesh vertices), the triangle is detached --
-//     its glued edges are unglued, which gives it three vertices of its own -- and the mesh is
-//     rebuilt from scratch, so mesh face index == triangle index always holds.
+//     added in order. Should OpenMesh refuse a triangle (the fans of step 3 can still make two
+//     triangles claim the same directed edge, e.g. next to a face folded back onto its
+//     neighbour: 6 triangles in the 28 shared meshes), the triangle is detached -- its glued
+//     edges are unglued, which gives it three vertices of its own -- and the mesh is rebuilt
+//     from scratch, so mesh face index == triangle index always holds. Each round detaches at
+//     least one more triangle, so this terminates (in one extra round on every shared mesh).
 //  5. The result is verified (every face present, every vertex manifold and used) and counted.
+
+// OpenMesh's VectorT default constructor leaves its values uninitialised, and GCC 12 at -O2
+// may then warn inside OpenMesh::PropertyT<VectorT<double, N>>::push_back (instantiated by
+// any use of the mesh), reporting a libstdc++ header line, depending on inlining. A false
+// positive (the value is overwritten before use), silenced for this file.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 #include "diskify/repair.hpp"
 
@@ -64,24 +74,22 @@ class UnionFind {
   std::vector<int> parent_;
 };
 
-/// Keeps OpenMesh's diagnostics ("complex edge" from a refused add_face) off stderr.
+/// Keeps OpenMesh's diagnostics ("complex edge" from a refused add_face) off stderr while alive,
+/// by swapping std::cerr's buffer (omerr forwards to std::cerr). Swapping the buffer, rather
+/// than re-connecting omerr, avoids a leak in OpenMesh's mostream::disconnect.
 class QuietOpenMesh {
  public:
-  QuietOpenMesh() {
-    err_ = omerr().disconnect(std::cerr);
-    omerr().connect(sink_);
-  }
+  QuietOpenMesh() : old_(std::cerr.rdbuf(sink_.rdbuf())) {}
   ~QuietOpenMesh() {
     omerr().flush();
-    omerr().disconnect(sink_);
-    if (err_) omerr().connect(std::cerr);
+    std::cerr.rdbuf(old_);
   }
   QuietOpenMesh(const QuietOpenMesh&) = delete;
   QuietOpenMesh& operator=(const QuietOpenMesh&) = delete;
 
  private:
   std::ostringstream sink_;
-  bool err_ = false;
+  std::streambuf* old_;
 };
 
 bool has_repeated_index(const int* idx, int d) {
@@ -141,6 +149,9 @@ RepairResult repair(const Soup& soup) {
         "no usable faces: all " + std::to_string(n_in_faces) + " input faces were skipped (" +
             std::to_string(rep.skipped_small_faces) + " with fewer than 3 corners, " +
             std::to_string(rep.skipped_repeated_index_faces) + " with a repeated vertex index)");
+  if (tris.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 3))
+    throw Error(ErrorCode::invalid_input,
+                "repair: too many triangles (" + std::to_string(tris.size()) + ")");
   const int n_tris = static_cast<int>(tris.size());
   const int n_he = 3 * n_tris;
   rep.triangles = tris.size();
@@ -177,18 +188,18 @@ RepairResult repair(const Soup& soup) {
           ++rep.misoriented_edges;
         }
       } else if (n > 2) {
+        // Greedy "lowest unglued halfedge with the lowest unglued opposite one" is the same as
+        // zipping the forward and the backward halfedges, each in increasing order: O(n).
         ++rep.nonmanifold_edges;
-        for (std::size_t p = i; p < j; ++p) {
-          const int a = keys[p].he;
-          if (mate[a] >= 0) continue;
-          for (std::size_t q = p + 1; q < j; ++q) {
-            const int b = keys[q].he;
-            if (mate[b] < 0 && forward(a) != forward(b)) {
-              mate[a] = b;
-              mate[b] = a;
-              break;
-            }
-          }
+        std::size_t f = i, b = i;
+        for (;;) {
+          while (f < j && !forward(keys[f].he)) ++f;
+          while (b < j && forward(keys[b].he)) ++b;
+          if (f == j || b == j) break;
+          mate[keys[f].he] = keys[b].he;
+          mate[keys[b].he] = keys[f].he;
+          ++f;
+          ++b;
         }
       }
       i = j;

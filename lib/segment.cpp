@@ -48,6 +48,8 @@ std::size_t automatic_samples(const Mesh& mesh) {
 SegmentResult segment(Mesh& mesh, const SegmentOptions& options) {
   if (options.samples < 0)
     throw Error(ErrorCode::invalid_option, "samples must be >= 1, or 0 for automatic");
+  if (!(options.small_chart >= 0.0 && options.small_chart < 1.0))
+    throw Error(ErrorCode::invalid_option, "small chart fraction must be in [0, 1)");
   if (options.refine_samples < 2)
     throw Error(ErrorCode::invalid_option, "refine samples must be at least 2 (got " +
                                                std::to_string(options.refine_samples) + ")");
@@ -81,12 +83,14 @@ SegmentResult segment(Mesh& mesh, const SegmentOptions& options) {
   clock.start("merge");
   if (options.merge) {
     MergeOptions merge_options;
-    merge_options.score = options.metric == Metric::geodesic ? MergeScore::perimeter_area
-                                                             : MergeScore::sharpness;
+    merge_options.score =
+        options.metric == Metric::geodesic ? MergeScore::perimeter_area : MergeScore::sharpness;
     merge_options.threshold = options.threshold;
+    merge_options.small_chart = options.small_chart;
     const MergeResult mr = merge_regions(mesh, labels, merge_options);
     result.regions = mr.regions;
     result.merges = mr.merges;
+    result.small_merges = mr.small_merges;
     result.threshold = mr.threshold;
   }
   clock.stop();

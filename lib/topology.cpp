@@ -74,7 +74,8 @@ Topology FaceSetTopology::measure(const int* faces, std::size_t count) {
       do {
         halfedge_mark_[h.idx()] = e;
         OpenMesh::HalfedgeHandle n = mesh_.next_halfedge_handle(h);
-        while (!is_set_boundary(n)) n = mesh_.next_halfedge_handle(mesh_.opposite_halfedge_handle(n));
+        while (!is_set_boundary(n))
+          n = mesh_.next_halfedge_handle(mesh_.opposite_halfedge_handle(n));
         h = n;
       } while (h != h0);
     }

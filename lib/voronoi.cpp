@@ -9,8 +9,8 @@
 namespace diskify {
 
 std::uint64_t SplitMix64::below(std::uint64_t n) {
-  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
-                              std::numeric_limits<std::uint64_t>::max() % n;
+  const std::uint64_t limit =
+      std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % n;
   std::uint64_t x;
   do x = next();
   while (x >= limit);
@@ -23,8 +23,8 @@ FpsVoronoi::FpsVoronoi(const DualGraph& dual)
       cell_(boost::num_vertices(dual.graph), -1),
       mark_(boost::num_vertices(dual.graph), 0) {}
 
-VoronoiResult FpsVoronoi::partition(const std::vector<int>& faces, int samples,
-                                    std::uint64_t seed, std::vector<int>& cell_of) {
+VoronoiResult FpsVoronoi::partition(const std::vector<int>& faces, int samples, std::uint64_t seed,
+                                    std::vector<int>& cell_of) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   VoronoiResult result;
   cell_of.assign(faces.size(), -1);

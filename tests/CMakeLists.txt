@@ -15,7 +15,9 @@ target_include_directories(diskify_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 diskify_set_warnings(diskify_tests)
 target_compile_definitions(diskify_tests PRIVATE
   DISKIFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  DISKIFY_SEGMENT_TOOL="$<TARGET_FILE:diskify-segment>")
+  DISKIFY_SEGMENT_TOOL="$<TARGET_FILE:diskify-segment>"
+  DISKIFY_CUT_TOOL="$<TARGET_FILE:diskify-cut>")
+add_dependencies(diskify_tests diskify-segment diskify-cut)
 
 # One CTest test per doctest TEST_CASE.
 include(${doctest_DIR}/doctest.cmake)

@@ -28,8 +28,8 @@ bool is_disk(const MeshT& mesh, const std::vector<int>& faces) {
       auto it = vmap.find(v.idx());
       if (it == vmap.end()) {
         const auto p = mesh.point(v);
-        it = vmap.emplace(v.idx(), sub.add_vertex(SimpleMesh::Point(float(p[0]), float(p[1]),
-                                                                     float(p[2]))))
+        it = vmap.emplace(v.idx(),
+                          sub.add_vertex(SimpleMesh::Point(float(p[0]), float(p[1]), float(p[2]))))
                  .first;
       }
       vh.push_back(it->second);

@@ -28,12 +28,12 @@ inline Soup tetrahedron() {
 /// Icosahedron subdivided `levels` times, projected to the unit sphere.
 inline Soup icosphere(int levels) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Vec3> p = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<std::array<int, 3>> f = {
-      {0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-      {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-      {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  std::vector<Vec3> p = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
   for (int l = 0; l < levels; ++l) {
     std::map<std::pair<int, int>, int> mid;
     auto midpoint = [&](int a, int b) {
@@ -108,8 +108,8 @@ inline Soup moebius(int nu = 40, int nv = 4) {
       nu, nv, true, false,
       [&](int i, int j) {
         double u = 2 * pi * i / nu, w = (double(j) / nv - 0.5);
-        return Vec3((2 + w * std::cos(u / 2)) * std::cos(u), (2 + w * std::cos(u / 2)) * std::sin(u),
-                    w * std::sin(u / 2));
+        return Vec3((2 + w * std::cos(u / 2)) * std::cos(u),
+                    (2 + w * std::cos(u / 2)) * std::sin(u), w * std::sin(u / 2));
       },
       true);
 }
@@ -142,22 +142,31 @@ inline Soup voxels(const std::vector<std::string>& layers_yx, int depth = 1) {
       for (int x = 0; x < nx; ++x) {
         if (!filled(x, y, z)) continue;
         // Outward-facing quads, counter-clockwise seen from outside.
-        if (!filled(x - 1, y, z)) quad({{{x, y, z}, {x, y, z + 1}, {x, y + 1, z + 1}, {x, y + 1, z}}});
+        if (!filled(x - 1, y, z))
+          quad({{{x, y, z}, {x, y, z + 1}, {x, y + 1, z + 1}, {x, y + 1, z}}});
         if (!filled(x + 1, y, z))
           quad({{{x + 1, y, z}, {x + 1, y + 1, z}, {x + 1, y + 1, z + 1}, {x + 1, y, z + 1}}});
-        if (!filled(x, y - 1, z)) quad({{{x, y, z}, {x + 1, y, z}, {x + 1, y, z + 1}, {x, y, z + 1}}});
+        if (!filled(x, y - 1, z))
+          quad({{{x, y, z}, {x + 1, y, z}, {x + 1, y, z + 1}, {x, y, z + 1}}});
         if (!filled(x, y + 1, z))
           quad({{{x, y + 1, z}, {x, y + 1, z + 1}, {x + 1, y + 1, z + 1}, {x + 1, y + 1, z}}});
-        if (!filled(x, y, z - 1)) quad({{{x, y, z}, {x, y + 1, z}, {x + 1, y + 1, z}, {x + 1, y, z}}});
+        if (!filled(x, y, z - 1))
+          quad({{{x, y, z}, {x, y + 1, z}, {x + 1, y + 1, z}, {x + 1, y, z}}});
         if (!filled(x, y, z + 1))
           quad({{{x, y, z + 1}, {x + 1, y, z + 1}, {x + 1, y + 1, z + 1}, {x, y + 1, z + 1}}});
       }
   return s;
 }
 
-inline Soup voxel_torus() { return voxels({"###", "#.#", "###"}); }
-inline Soup double_torus() { return voxels({"#####", "#.#.#", "#####"}); }
-inline Soup triple_torus() { return voxels({"#######", "#.#.#.#", "#######"}); }
+inline Soup voxel_torus() {
+  return voxels({"###", "#.#", "###"});
+}
+inline Soup double_torus() {
+  return voxels({"#####", "#.#.#", "#####"});
+}
+inline Soup triple_torus() {
+  return voxels({"#######", "#.#.#.#", "#######"});
+}
 
 /// Sphere with three holes (pair of pants): an icosphere minus three far-apart faces' fans.
 inline Soup pair_of_pants() {

@@ -58,7 +58,9 @@ std::vector<std::vector<int>> face_origins(Mesh& mesh) {
 long cut_betti(Mesh& mesh, const std::vector<int>& cut_edges) {
   auto origin = vertex_origin(mesh);
   std::map<int, int> parent;
-  std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+  std::function<int(int)> find = [&](int x) {
+    return parent[x] == x ? x : parent[x] = find(parent[x]);
+  };
   std::set<std::pair<int, int>> edges;
   for (int e : cut_edges) {
     const auto h = mesh.halfedge_handle(OpenMesh::EdgeHandle(e), 0);
@@ -207,7 +209,8 @@ TEST_CASE("cut_mesh: cycles and cuts touching the boundary, exact counts") {
       const auto h = r.mesh.halfedge_handle(e, 0);
       const int a = r.mesh.from_vertex_handle(h).idx(), b = r.mesh.to_vertex_handle(h).idx();
       const int ai = a / 7, aj = a % 7, bi = b / 7, bj = b % 7;
-      if (aj == 3 && bj == 3 && std::min(ai, bi) >= 2 && std::max(ai, bi) <= 4) cut[e] = true, ++marked;
+      if (aj == 3 && bj == 3 && std::min(ai, bi) >= 2 && std::max(ai, bi) <= 4)
+        cut[e] = true, ++marked;
     }
     REQUIRE(marked == 2);
     const CutMeshResult cm = cut_mesh(r.mesh);

@@ -1,5 +1,13 @@
 // Tests of repair(): soup -> manifold triangle mesh, on hand-built soups and the shared meshes.
 
+// OpenMesh's VectorT default constructor leaves its values uninitialised, and GCC 12 at -O2
+// may then warn inside OpenMesh::PropertyT<VectorT<double, N>>::push_back (instantiated by
+// any use of the mesh), reporting a libstdc++ header line, depending on inlining. A false
+// positive (the value is overwritten before use), silenced for this file.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <doctest/doctest.h>
 
 #include <chrono>
@@ -200,6 +208,22 @@ TEST_CASE("repair: two tetrahedra sharing an edge stay two closed surfaces") {
   CHECK(r.report.components == 2);
   CHECK(boundary_edges(r.mesh) == 0);
   CHECK(euler_characteristic(r.mesh) == 4);
+}
+
+TEST_CASE("repair: a two-triangle flap on an edge of a tetrahedron stays one piece") {
+  // Four halfedges on edge {0, 1}: the tetrahedron's two and the flap's two. Zipped pairing
+  // glues the tetrahedron's pair and the flap's pair (gluing only one pair would split the flap
+  // into two loose triangles: 3 components, 4 split vertices).
+  Soup s = fixtures::tetrahedron();
+  s.points.push_back(Vec3(0.5, -1, 0.3));
+  s.points.push_back(Vec3(0.5, -1, -0.3));
+  s.add_face({1, 0, 4});
+  s.add_face({0, 1, 5});
+  RepairResult r = repaired(s);
+  CHECK(r.report.nonmanifold_edges == 1);
+  CHECK(r.report.components == 2);
+  CHECK(r.report.split_vertices == 2);
+  CHECK(boundary_edges(r.mesh) == 4);
 }
 
 TEST_CASE("repair: moebius band is cut open along its misoriented seam") {

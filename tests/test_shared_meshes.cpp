@@ -2,10 +2,10 @@
 // when DISKIFY_SHARED_MESHES names it (CI sets it), and bad input.
 #include <doctest/doctest.h>
 
-#include <array>
-#include <cstdlib>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <array>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -15,6 +15,7 @@
 
 #include "checks.hpp"
 #include "diskify/io.hpp"
+#include "diskify/repair.hpp"
 
 namespace fs = std::filesystem;
 
@@ -60,8 +61,8 @@ ObjUv parse_obj(const std::string& path) {
   return o;
 }
 
-int run_tool(const std::string& args) {
-  const std::string cmd = std::string(DISKIFY_SEGMENT_TOOL) + " " + args + " >/dev/null 2>&1";
+int run_tool(const std::string& args, const char* tool = DISKIFY_SEGMENT_TOOL) {
+  const std::string cmd = std::string(tool) + " " + args + " >/dev/null 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -79,13 +80,12 @@ fs::path scratch_dir(const std::string& name) {
   return d;
 }
 
-/// Runs diskify-segment on `input` and checks the output OBJ: same v (bit-exact) and f (fan
-/// triangles, input order) as the input, and every chart (edge-connected through shared UV
-/// corners) a disk by the independent check.
-void check_segment_output(const std::string& input, const std::string& extra = "") {
-  const fs::path dir = scratch_dir(fs::path(input).stem().string());
+/// Runs a tool on `input` and checks the output OBJ: same v (bit-exact) and f (fan triangles,
+/// input order) as the input, every chart (edge-connected through shared UV corners) a disk by
+/// the independent check, and no flipped UV triangle. Returns the number of charts.
+int check_uv_output(const std::string& input, const fs::path& dir, const char* tool) {
   const std::string out = (dir / "out.obj").string();
-  REQUIRE(run_tool("'" + input + "' -q -o '" + out + "' " + extra) == 0);
+  REQUIRE(run_tool("'" + input + "' -q -o '" + out + "'", tool) == 0);
   const diskify::Soup soup = diskify::read_soup(input);
   const ObjUv obj = parse_obj(out);
   REQUIRE(obj.v.size() == soup.n_vertices());
@@ -107,9 +107,9 @@ void check_segment_output(const std::string& input, const std::string& extra = "
   for (std::size_t i = 0; i < obj.ft.size(); ++i) {
     const auto& c = obj.ft[i];
     if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2]) continue;  // a skipped input face
-    auto fh = uv.add_face(checks::SimpleMesh::VertexHandle(c[0]),
-                          checks::SimpleMesh::VertexHandle(c[1]),
-                          checks::SimpleMesh::VertexHandle(c[2]));
+    auto fh =
+        uv.add_face(checks::SimpleMesh::VertexHandle(c[0]), checks::SimpleMesh::VertexHandle(c[1]),
+                    checks::SimpleMesh::VertexHandle(c[2]));
     REQUIRE(fh.is_valid());  // the UV corners form a manifold
     uv_face.push_back(int(i));
   }
@@ -131,6 +131,39 @@ void check_segment_output(const std::string& input, const std::string& extra = "
     ++charts;
   }
   CHECK(charts >= 1);
+  // Tutte on a circle never flips a triangle, and never makes one of zero area unless the
+  // triangle has no area in 3D.
+  std::vector<diskify::Vec2> vt;
+  {
+    std::ifstream in(out);
+    std::string line;
+    while (std::getline(in, line))
+      if (line.rfind("vt ", 0) == 0) {
+        std::istringstream ls(line.substr(3));
+        double u, v;
+        ls >> u >> v;
+        vt.emplace_back(u, v);
+      }
+  }
+  std::size_t flipped = 0, zero = 0;
+  for (int i : uv_face) {
+    const auto& c = obj.ft[i];
+    const auto a = vt[c[0]], b = vt[c[1]], d = vt[c[2]];
+    const double area = (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0]);
+    const auto& f = obj.f[i];
+    const double area3 = ((obj.v[f[1]] - obj.v[f[0]]) % (obj.v[f[2]] - obj.v[f[0]])).norm();
+    flipped += area < 0.0 ? 1 : 0;
+    zero += area == 0.0 && area3 > 0.0 ? 1 : 0;
+  }
+  CHECK(flipped == 0);
+  CHECK(zero == 0);
+  return charts;
+}
+
+void check_segment_output(const std::string& input) {
+  const fs::path dir = scratch_dir(fs::path(input).stem().string());
+  check_uv_output(input, dir, DISKIFY_SEGMENT_TOOL);
+  const ObjUv obj = parse_obj((dir / "out.obj").string());
   // Region ids: one line per output face.
   std::ifstream ids((dir / "out.regions.txt").string());
   std::size_t lines = 0;
@@ -140,10 +173,66 @@ void check_segment_output(const std::string& input, const std::string& extra = "
   CHECK(fs::exists(dir / "out.json"));
 }
 
+/// diskify-cut: one chart (disk) per connected component of the repaired mesh, and a polyline
+/// file whose `l` lines name existing vertices.
+void check_cut_output(const std::string& input) {
+  const fs::path dir = scratch_dir("cut-" + fs::path(input).stem().string());
+  const int charts = check_uv_output(input, dir, DISKIFY_CUT_TOOL);
+  const diskify::RepairResult r = diskify::repair(diskify::read_soup(input));
+  std::size_t components = 0;
+  {
+    std::vector<int> seen(r.mesh.n_faces(), 0);
+    for (auto f0 : r.mesh.faces()) {
+      if (seen[f0.idx()]) continue;
+      ++components;
+      std::vector<diskify::Mesh::FaceHandle> stack{f0};
+      seen[f0.idx()] = 1;
+      while (!stack.empty()) {
+        auto f = stack.back();
+        stack.pop_back();
+        for (auto g : r.mesh.ff_range(f))
+          if (!seen[g.idx()]) seen[g.idx()] = 1, stack.push_back(g);
+      }
+    }
+  }
+  CHECK(charts == int(components));
+  std::ifstream lines((dir / "out.cut.obj").string());
+  REQUIRE(lines.good());
+  std::size_t nv = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("v ", 0) == 0) ++nv;
+    if (line.rfind("l ", 0) == 0) {
+      std::istringstream ls(line.substr(2));
+      std::size_t a = 0, b = 0;
+      ls >> a >> b;
+      CHECK(a >= 1);
+      CHECK(a <= nv);
+      CHECK(b >= 1);
+      CHECK(b <= nv);
+    }
+  }
+  CHECK(fs::exists(dir / "out.json"));
+}
+
 }  // namespace
 
 TEST_CASE("diskify-segment: bundled mesh, outputs checked") {
   check_segment_output(std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj");
+}
+
+TEST_CASE("diskify-cut: bundled mesh, outputs checked") {
+  check_cut_output(std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj");
+}
+
+TEST_CASE("diskify-cut: same seed gives byte-identical files") {
+  const std::string in = std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj";
+  const fs::path dir = scratch_dir("cut-determinism");
+  for (const char* name : {"a", "b"}) {
+    REQUIRE(run_tool("'" + in + "' -q --seed 4 -o '" + (dir / name).string() + ".obj'",
+                     DISKIFY_CUT_TOOL) == 0);
+  }
+  CHECK(slurp((dir / "a.obj").string()) == slurp((dir / "b.obj").string()));
+  CHECK(slurp((dir / "a.cut.obj").string()) == slurp((dir / "b.cut.obj").string()));
 }
 
 TEST_CASE("diskify-segment: same seed gives byte-identical files") {
@@ -176,15 +265,19 @@ TEST_CASE("diskify-segment: bad input gives an error and no output file") {
       write("unknown.xyz", "1 2 3\n"),
   };
   for (const auto& in : cases) {
-    CAPTURE(in);
-    const std::string out = (dir / "out.obj").string();
-    CHECK(run_tool("'" + in + "' -q -o '" + out + "'") != 0);
-    CHECK_FALSE(fs::exists(out));
-    CHECK_FALSE(fs::exists(dir / "out.json"));
+    for (const char* tool : {DISKIFY_SEGMENT_TOOL, DISKIFY_CUT_TOOL}) {
+      CAPTURE(in);
+      CAPTURE(std::string(tool));
+      const std::string out = (dir / "out.obj").string();
+      CHECK(run_tool("'" + in + "' -q -o '" + out + "'", tool) != 0);
+      CHECK_FALSE(fs::exists(out));
+      CHECK_FALSE(fs::exists(dir / "out.json"));
+      CHECK_FALSE(fs::exists(dir / "out.cut.obj"));
+    }
   }
   const std::string spot = std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj";
-  for (const char* opt : {"--refine-samples 1", "--refine-samples 0", "--samples 0",
-                          "--samples -4", "--samples many", "--metric euclid"}) {
+  for (const char* opt : {"--refine-samples 1", "--refine-samples 0", "--samples 0", "--samples -4",
+                          "--samples many", "--metric euclid"}) {
     CAPTURE(opt);
     const std::string out = (dir / "opt.obj").string();
     CHECK(run_tool("'" + spot + "' -q -o '" + out + "' " + opt) != 0);
@@ -195,7 +288,7 @@ TEST_CASE("diskify-segment: bad input gives an error and no output file") {
     CHECK(e.path().string().find(".tmp") == std::string::npos);
 }
 
-TEST_CASE("diskify-segment: every shared mesh") {
+TEST_CASE("diskify-segment and diskify-cut: every shared mesh") {
   const char* folder = std::getenv("DISKIFY_SHARED_MESHES");
   if (!folder || !*folder) {
     MESSAGE("DISKIFY_SHARED_MESHES not set: skipping the shared-mesh sweep");
@@ -214,6 +307,7 @@ TEST_CASE("diskify-segment: every shared mesh") {
     if (file.empty()) continue;
     CAPTURE(file);
     check_segment_output(std::string(folder) + "/" + file);
+    check_cut_output(std::string(folder) + "/" + file);
     ++meshes;
   }
   CHECK(meshes >= 20);

@@ -12,6 +12,7 @@
 
 #include "common.hpp"
 #include "diskify/error.hpp"
+#include "diskify/metrics.hpp"
 
 namespace {
 
@@ -22,7 +23,8 @@ const char* const kStages[] = {"read",   "repair", "dual_graph",   "voronoi",
 
 bool is_mesh_file(const fs::path& p) {
   std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
   return ext == ".obj" || ext == ".off" || ext == ".ply" || ext == ".stl";
 }
 
@@ -91,6 +93,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string metric = "geodesic", samples = "auto", csv_path;
   int runs = 5, refine_samples = 5;
+  double threshold = -1.0, small_chart = diskify::SegmentOptions{}.small_chart;
   std::vector<int> levels{0};
   bool no_uv = false, no_merge = false;
   std::uint64_t seed = 0;
@@ -112,6 +115,9 @@ int main(int argc, char** argv) {
                  "per level)")
       ->delimiter(',')
       ->check(CLI::Range(0, 6));
+  app.add_option("--threshold", threshold, "merge threshold (default: the metric's)");
+  app.add_option("--small-chart", small_chart, "small-chart merge fraction (0 = off)")
+      ->capture_default_str();
   app.add_flag("--no-uv", no_uv, "stop after segmentation (no parameterize / pack)");
   app.add_flag("--no-merge", no_merge, "skip merging");
   app.add_option("--seed", seed, "random seed")->capture_default_str();
@@ -128,17 +134,19 @@ int main(int argc, char** argv) {
     o.samples = tools::parse_samples("--samples", samples);
     o.refine_samples = refine_samples;
     o.merge = !no_merge;
+    o.threshold = threshold;
+    o.small_chart = small_chart;
     o.seed = seed;
     const auto files = collect_inputs(inputs);
     if (files.empty()) throw diskify::Error(diskify::ErrorCode::io, "no mesh files found");
 
     std::ostringstream csv;
     csv << "mesh,subdivide,input_faces,triangles,samples,voronoi_regions,refined_regions,"
-           "regions,seam_length";
+           "regions,seam_length,cut_length,charts";
     for (const char* s : kStages) csv << "," << s;
     csv << ",total,status\n";
     std::size_t ok = 0;
-    double seam_sum = 0.0, chart_sum = 0.0;
+    double seam_sum = 0.0, chart_sum = 0.0, cut_sum = 0.0, uv_chart_sum = 0.0;
     for (const auto& file : files) {
       for (int level : levels) {
         std::map<std::string, std::vector<double>> times;
@@ -163,10 +171,20 @@ int main(int argc, char** argv) {
           std::replace(status.begin(), status.end(), '\n', ' ');
         }
         const auto& s = last.segmentation;
-        const double seam = status == "ok" ? tools::normalized_seam_length(last.repaired.mesh) : 0.0;
-        csv << fs::path(file).filename().string() << "," << level << "," << last.soup.n_faces() << ","
-            << last.repaired.mesh.n_faces() << "," << s.initial_samples << "," << s.voronoi_regions
-            << "," << s.refined_regions << "," << s.regions << "," << seam;
+        const bool ok_run = status == "ok";
+        const double seam = ok_run ? tools::normalized_seam_length(last.repaired.mesh) : 0.0;
+        double cut_length = 0.0;
+        std::size_t charts = 0;
+        if (ok_run && !no_uv) {
+          const diskify::UvMesh uvm =
+              diskify::make_uv_mesh(last.soup, last.repaired.mesh, last.repaired.first_triangle);
+          cut_length = diskify::benchmark_cut_length(uvm);
+          charts = diskify::count_charts(uvm);
+        }
+        csv << fs::path(file).filename().string() << "," << level << "," << last.soup.n_faces()
+            << "," << last.repaired.mesh.n_faces() << "," << s.initial_samples << ","
+            << s.voronoi_regions << "," << s.refined_regions << "," << s.regions << "," << seam
+            << "," << cut_length << "," << charts;
         double total = 0.0;
         for (const char* st : kStages) {
           const double m = median(times[st]);
@@ -178,6 +196,8 @@ int main(int argc, char** argv) {
           ++ok;
           seam_sum += seam;
           chart_sum += double(s.regions);
+          cut_sum += cut_length;
+          uv_chart_sum += double(charts);
         }
         std::fprintf(stderr, "[diskify-bench] %s x%d: %s\n", file.c_str(), level, status.c_str());
       }
@@ -188,10 +208,14 @@ int main(int argc, char** argv) {
       diskify::write_file_atomically(csv_path, [&](std::ostream& out) { out << csv.str(); });
     }
     const std::size_t total_runs = files.size() * levels.size();
+    const double n_ok = ok ? double(ok) : 1.0;
     std::fprintf(stderr,
-                 "[diskify-bench] %zu/%zu ok; mean seam length %.3f, mean charts %.2f (over ok "
-                 "runs)\n",
-                 ok, total_runs, ok ? seam_sum / double(ok) : 0.0, ok ? chart_sum / double(ok) : 0.0);
+                 "[diskify-bench] %zu/%zu ok; means over ok runs: seam length %.3f, regions %.2f",
+                 ok, total_runs, seam_sum / n_ok, chart_sum / n_ok);
+    if (!no_uv)
+      std::fprintf(stderr, ", benchmark cut length %.3f, UV charts %.2f", cut_sum / n_ok,
+                   uv_chart_sum / n_ok);
+    std::fprintf(stderr, "\n");
     return ok == total_runs ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "diskify-bench: error: %s\n", e.what());

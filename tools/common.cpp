@@ -166,6 +166,8 @@ std::string strip_extension(const std::string& path) {
   return (p.parent_path() / p.stem()).string();
 }
 
-std::string stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+std::string stem(const std::string& path) {
+  return std::filesystem::path(path).stem().string();
+}
 
 }  // namespace tools

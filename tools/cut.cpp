@@ -14,6 +14,7 @@ struct Args {
   std::string metric = "geodesic", weight = "length", samples = "auto";
   int refine_samples = 5;
   double threshold = -1.0;
+  double small_chart = 0.05;
   bool no_merge = false, no_prune = false, quiet = false;
   std::uint64_t seed = 0;
 };
@@ -23,11 +24,12 @@ int run(const Args& a) {
   o.segment.metric = diskify::parse_metric(a.metric);
   o.segment.samples = tools::parse_samples("--samples", a.samples);
   if (a.refine_samples < 2)
-    throw diskify::Error(diskify::ErrorCode::invalid_option,
-                         "--refine-samples: must be at least 2 (got " +
-                             std::to_string(a.refine_samples) + ")");
+    throw diskify::Error(
+        diskify::ErrorCode::invalid_option,
+        "--refine-samples: must be at least 2 (got " + std::to_string(a.refine_samples) + ")");
   o.segment.refine_samples = a.refine_samples;
   o.segment.threshold = a.threshold;
+  o.segment.small_chart = a.small_chart;
   o.segment.merge = !a.no_merge;
   o.segment.seed = a.seed;
   o.graph.weight = diskify::parse_boundary_weight(a.weight);
@@ -137,6 +139,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threshold", a.threshold,
                  "merge threshold of the segmentation (default: eps_5 or 0.01 by metric)");
+  app.add_option("--small-chart", a.small_chart,
+                 "after merging, charts below this fraction of their component's area merge into "
+                 "their best neighbour when the union is a disk; 0 = the paper's merge only")
+      ->check(CLI::Range(0.0, 0.999))
+      ->capture_default_str();
   app.add_flag("--no-merge", a.no_merge, "build the cut from the refined Voronoi disks, unmerged");
   app.add_flag("--no-prune", a.no_prune, "keep dangling branches of the cut (longer cut)");
   app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")

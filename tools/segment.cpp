@@ -14,6 +14,7 @@ struct Args {
   std::string samples = "auto";
   int refine_samples = 5;
   double threshold = -1.0;
+  double small_chart = 0.05;
   bool no_merge = false;
   std::uint64_t seed = 0;
   bool quiet = false;
@@ -24,11 +25,12 @@ int run(const Args& a) {
   o.metric = diskify::parse_metric(a.metric);
   o.samples = tools::parse_samples("--samples", a.samples);
   if (a.refine_samples < 2)
-    throw diskify::Error(diskify::ErrorCode::invalid_option,
-                         "--refine-samples: must be at least 2 (got " +
-                             std::to_string(a.refine_samples) + ")");
+    throw diskify::Error(
+        diskify::ErrorCode::invalid_option,
+        "--refine-samples: must be at least 2 (got " + std::to_string(a.refine_samples) + ")");
   o.refine_samples = a.refine_samples;
   o.threshold = a.threshold;
+  o.small_chart = a.small_chart;
   o.merge = !a.no_merge;
   o.seed = a.seed;
 
@@ -55,9 +57,13 @@ int run(const Args& a) {
   j["outputs"] = {{"obj", output},
                   {"region_ids", base + ".regions.txt"},
                   {"region_ply", base + ".regions.ply"}};
-  j["options"] = {{"metric", a.metric},         {"samples", o.samples},
-                  {"refine_samples", o.refine_samples}, {"threshold", s.threshold},
-                  {"merge", o.merge},           {"seed", o.seed}};
+  j["options"] = {{"metric", a.metric},
+                  {"samples", o.samples},
+                  {"refine_samples", o.refine_samples},
+                  {"threshold", s.threshold},
+                  {"merge", o.merge},
+                  {"small_chart", o.small_chart},
+                  {"seed", o.seed}};
   j["repair"] = tools::repair_json(run.repaired.report);
   j["mesh"] = {{"vertices", mesh.n_vertices()}, {"faces", mesh.n_faces()}};
   j["segmentation"] = {{"initial_samples", s.initial_samples},
@@ -65,6 +71,7 @@ int run(const Args& a) {
                        {"refined_regions", s.refined_regions},
                        {"refine_splits", s.refine_splits},
                        {"merges", s.merges},
+                       {"small_chart_merges", s.small_merges},
                        {"regions", s.regions}};
   j["regions"] = tools::region_statistics(mesh, s.regions);
   j["parameterization"] = {{"method", "tutte"},
@@ -130,6 +137,11 @@ int main(int argc, char** argv) {
   app.add_option("--threshold", a.threshold,
                  "merge while the best score >= EPS; default: eps_5 = 0.7624 (geodesic) or "
                  "0.01 (isophotic)");
+  app.add_option("--small-chart", a.small_chart,
+                 "after merging, charts below this fraction of their component's area merge into "
+                 "their best neighbour when the union is a disk; 0 = the paper's merge only")
+      ->check(CLI::Range(0.0, 0.999))
+      ->capture_default_str();
   app.add_flag("--no-merge", a.no_merge, "skip region merging (Algorithm 2)");
   app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")
       ->capture_default_str();

@@ -42,8 +42,8 @@ struct CutResult {
   std::size_t extra_splits = 0;  ///< regions split so that each non-disk component has >= 3
   CutGraphResult graph;
   CutMeshResult cut;
-  std::size_t components = 0;        ///< = disks after the cut
-  double area = 0.0;                 ///< total 3D area (for normalizing lengths)
+  std::size_t components = 0;                           ///< = disks after the cut
+  double area = 0.0;                                    ///< total 3D area (for normalizing lengths)
   std::vector<std::pair<std::string, double>> seconds;  ///< segmentation stages, cut_graph, cut
 };
 

@@ -34,18 +34,29 @@ struct CutGraphOptions {
   BoundaryWeight weight = BoundaryWeight::length;
   /// Remove dangling branches of the cut (cut vertices of degree 1 inside the mesh) as long as
   /// the rest still opens every component; zipping two consecutive boundary edges of a disk
-  /// gives a disk, so the result stays one disk per component and the cut gets shorter.
+  /// gives a disk, so the result stays one disk per component and the cut gets shorter. Closed
+  /// genus-0 components are not pruned (a two-edge slit would leave Tutte nothing to work with).
   bool prune = true;
+  /// A component whose boundary length P is below min_roundness * sqrt(area) (a closed surface
+  /// with a small hole, e.g. from splitting a non-manifold edge) is opened by the whole tree
+  /// cut, unpruned, even if it is already a disk: Tutte would otherwise squeeze it to nothing.
+  /// 0 disables.
+  double min_roundness = 1.5;
 };
+
+/// Per connected component: is its boundary shorter than min_roundness * sqrt(area)? True for
+/// closed components (with min_roundness > 0).
+std::vector<char> short_boundary_components(const Mesh& mesh, const std::vector<int>& component,
+                                            std::size_t components, double min_roundness);
 
 struct CutGraphResult {
   std::size_t regions = 0;
   std::vector<BoundarySegment> segments;  ///< the multigraph's edges
   std::vector<int> cut_edges;             ///< mesh edges to cut, ascending
   std::size_t tree_segments = 0;
-  std::size_t cut_segments = 0;           ///< segments not in the tree (before pruning)
+  std::size_t cut_segments = 0;  ///< segments not in the tree (before pruning)
   std::size_t pruned_edges = 0;
-  double cut_length = 0.0;                ///< sum of 3D lengths of cut_edges
+  double cut_length = 0.0;  ///< sum of 3D lengths of cut_edges
 };
 
 /// Builds the multigraph in one pass over the mesh's edges (sorting the region-boundary edges by

@@ -22,9 +22,9 @@ const char* to_string(Metric metric);
 Metric parse_metric(const std::string& name);
 
 struct DualGraph {
-  using Graph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property,
-                                                   boost::no_property, boost::no_property,
-                                                   std::uint32_t, std::uint32_t>;
+  using Graph =
+      boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, boost::no_property,
+                                         boost::no_property, std::uint32_t, std::uint32_t>;
   Graph graph;                 ///< node i = face i; both directions of every interior edge
   std::vector<double> weight;  ///< per CSR edge index (boost::edge_index)
   std::vector<int> halfedge;   ///< per CSR edge: the mesh halfedge inside the source face

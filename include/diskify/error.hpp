@@ -21,13 +21,20 @@ enum class ErrorCode {
 /// Human-readable name of a code, e.g. "invalid input".
 inline const char* to_string(ErrorCode code) {
   switch (code) {
-    case ErrorCode::io: return "i/o error";
-    case ErrorCode::parse: return "parse error";
-    case ErrorCode::invalid_input: return "invalid input";
-    case ErrorCode::invalid_option: return "invalid option";
-    case ErrorCode::topology: return "topology error";
-    case ErrorCode::solver: return "solver error";
-    case ErrorCode::internal: return "internal error";
+    case ErrorCode::io:
+      return "i/o error";
+    case ErrorCode::parse:
+      return "parse error";
+    case ErrorCode::invalid_input:
+      return "invalid input";
+    case ErrorCode::invalid_option:
+      return "invalid option";
+    case ErrorCode::topology:
+      return "topology error";
+    case ErrorCode::solver:
+      return "solver error";
+    case ErrorCode::internal:
+      return "internal error";
   }
   return "error";
 }

@@ -1,9 +1,12 @@
 #pragma once
 /// \file io.hpp
-/// Reading any OBJ / OFF / PLY (ascii or binary) / STL file into a raw polygon soup, through
-/// OpenMesh's readers and a custom importer that records exactly what the file says (no
-/// vertex duplication, no dropped faces), and writing Diskify's results.
+/// Reading any OBJ / OFF / PLY (ascii or binary) / STL file into a raw polygon soup that records
+/// exactly what the file says (no vertex duplication, no dropped or re-split faces), and writing
+/// Diskify's results. PLY goes through OpenMesh's reader and a recording importer; OBJ, ascii
+/// OFF and STL through exact parsers of our own, because OpenMesh 9's readers change those
+/// files silently (see the comment at the top of lib/io.cpp for what was measured).
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <ostream>
@@ -16,9 +19,10 @@ namespace diskify {
 
 /// The file as written: vertices in file order, faces (polygons) in file order.
 struct Soup {
-  std::vector<Vec3> points;          ///< one per `v` line / vertex element
-  std::vector<int> face_offsets{0};  ///< face f uses face_indices[face_offsets[f] .. face_offsets[f+1])
-  std::vector<int> face_indices;     ///< 0-based vertex indices, validated to be in range
+  std::vector<Vec3> points;  ///< one per `v` line / vertex element
+  std::vector<int> face_offsets{
+      0};  ///< face f uses face_indices[face_offsets[f] .. face_offsets[f+1])
+  std::vector<int> face_indices;  ///< 0-based vertex indices, validated to be in range
 
   std::size_t n_vertices() const { return points.size(); }
   std::size_t n_faces() const { return face_offsets.size() - 1; }
@@ -38,7 +42,26 @@ Soup read_soup(const std::string& path);
 /// Writes `path` atomically: `write` fills a stream opened on a temporary file next to `path`,
 /// which is renamed over `path` only when `write` returns and the stream is good. On any
 /// failure the temporary is removed and diskify::Error is thrown; no partial file remains.
-void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
+void write_file_atomically(const std::string& path,
+                           const std::function<void(std::ostream&)>& write);
+
+/// What Diskify's OBJ holds: the input's vertices, one UV per distinct (mesh vertex, UV) pair, and
+/// the output triangles (input faces in input order, polygons as fan triangles) with their
+/// input vertex and UV indices. Metrics and writers share it.
+struct UvMesh {
+  std::vector<Vec3> points;                      ///< the input's vertices
+  std::vector<Vec2> uvs;                         ///< `vt` values, in order of first use
+  std::vector<std::array<int, 3>> triangles;     ///< input vertex indices, fan order
+  std::vector<std::array<int, 3>> uv_triangles;  ///< indices into uvs, same corners
+  std::vector<int> region;                       ///< face_region per triangle, -1 if skipped
+};
+
+/// Builds the UvMesh of a result (see write_uv_obj for how corners are mapped). Skipped input
+/// faces get every corner on one extra UV (0, 0), appended last when needed.
+UvMesh make_uv_mesh(const Soup& soup, Mesh& mesh, const std::vector<int>& first_triangle);
+
+/// Writes a UvMesh as OBJ: `v`, `vt`, then `f v/vt v/vt v/vt` per triangle.
+void write_uv_obj(const std::string& path, const UvMesh& uv_mesh);
 
 /// OBJ with the input's own `v` lines (same order), then one `vt` per distinct (mesh vertex,
 /// UV) pair, then the input's faces in input order (polygons as their fan triangles, as
@@ -58,6 +81,10 @@ void write_region_ids(const std::string& path, const Soup& soup, Mesh& mesh,
 /// face_region(mesh) (and a `region` int property), which MeshLab shows.
 void write_region_ply(const std::string& path, const Soup& soup, Mesh& mesh,
                       const std::vector<int>& first_triangle);
+
+/// The cut network as OBJ polylines: the input vertices that cut edges touch, and one `l a b`
+/// per cut edge (edge_cut(mesh)), over input vertex indices through vertex_origin, each edge once.
+void write_cut_polylines(const std::string& path, const Soup& soup, Mesh& mesh);
 
 /// A distinct, deterministic color for a region id (golden-ratio hue walk).
 void region_color(int region, std::uint8_t rgb[3]);

@@ -22,14 +22,26 @@ struct MergeOptions {
   MergeScore score = MergeScore::perimeter_area;
   double threshold = -1.0;  ///< merge while the best score >= threshold; < 0 means the score's
                             ///< default (eps_5 ~ 0.7624 for perimeter_area, 1e-2 for sharpness)
+  /// After Algorithm 2, a chart with less than this fraction of its connected component's area
+  /// is merged into the neighbour it shares the longest single-segment boundary with (largest
+  /// shared length / sqrt(smaller area) first), as long as the union is a disk. Eq. (8) divides
+  /// by the larger area, so a sliver beside a big chart never reaches eps on its own; this pass
+  /// removes such fragments. 0 disables it (the paper's Algorithm 2 alone).
+  double small_chart = 0.05;
+  /// A merge is refused if the union's perimeter P would drop below min_roundness * sqrt(A)
+  /// (a flat disk has 2 sqrt(pi) = 3.54, a hemisphere sqrt(2 pi) = 2.51). Charts that close
+  /// up around a surface, like a sphere with a small hole, have P << sqrt(A), and a Tutte or
+  /// harmonic map squeezes most of their triangles towards zero area. 0 disables the check.
+  double min_roundness = 1.5;
 };
 
 struct MergeResult {
   std::size_t regions_in = 0;
   std::size_t regions = 0;
-  std::size_t merges = 0;
-  std::size_t evaluations = 0;  ///< region boundary walks (cost measure)
-  double threshold = 0.0;       ///< the threshold used
+  std::size_t merges = 0;        ///< merges by Algorithm 2
+  std::size_t small_merges = 0;  ///< merges of small charts afterwards
+  std::size_t evaluations = 0;   ///< region boundary walks (cost measure)
+  double threshold = 0.0;        ///< the threshold used
 };
 
 /// Merges regions of `labels` (disks, ids 0..k-1) while some adjacent pair (i, j) has a shared

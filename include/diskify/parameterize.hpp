@@ -15,8 +15,8 @@ struct ParameterizeOptions {
 
 struct ParameterizeResult {
   std::size_t charts = 0;
-  std::size_t flipped_triangles = 0;    ///< UV triangles with negative signed area
-  std::size_t degenerate_triangles = 0; ///< UV triangles with |signed area| <= 1e-14 * chart area
+  std::size_t flipped_triangles = 0;     ///< UV triangles with negative signed area
+  std::size_t degenerate_triangles = 0;  ///< UV triangles with |signed area| <= 1e-14 * chart area
 };
 
 /// Tutte's embedding (uniform weights) of every region of face_region(mesh): the region's

@@ -18,10 +18,10 @@ struct RefineOptions {
 };
 
 struct RefineResult {
-  std::size_t regions_in = 0;   ///< regions before refinement
-  std::size_t regions = 0;      ///< disks after refinement
-  std::size_t splits = 0;       ///< non-disk regions that were split
-  std::size_t max_depth = 0;    ///< deepest recursion level reached
+  std::size_t regions_in = 0;  ///< regions before refinement
+  std::size_t regions = 0;     ///< disks after refinement
+  std::size_t splits = 0;      ///< non-disk regions that were split
+  std::size_t max_depth = 0;   ///< deepest recursion level reached
 };
 
 /// `labels` holds a region id per face (any non-negative ids); on return it holds disk ids

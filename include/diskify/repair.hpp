@@ -19,13 +19,13 @@ struct RepairReport {
   std::size_t triangles = 0;                     ///< faces of the repaired mesh
   std::size_t skipped_repeated_index_faces = 0;  ///< faces naming one vertex twice (skipped)
   std::size_t skipped_small_faces = 0;           ///< faces with fewer than 3 corners (skipped)
-  std::size_t nonmanifold_edges = 0;    ///< edges with > 2 faces, split into boundary edges
-  std::size_t misoriented_edges = 0;    ///< edges whose 2 faces disagree on orientation, split
-  std::size_t split_vertices = 0;       ///< extra vertex copies made to separate fans
-  std::size_t isolated_vertices = 0;    ///< input vertices used by no face (kept in output)
-  std::size_t degenerate_faces = 0;     ///< zero-area triangles (kept: they still get UVs)
-  std::size_t isolated_faces = 0;       ///< triangles OpenMesh could not link (given own vertices)
-  std::size_t components = 0;           ///< edge-connected components of the repaired mesh
+  std::size_t nonmanifold_edges = 0;  ///< edges with > 2 faces, split into boundary edges
+  std::size_t misoriented_edges = 0;  ///< edges whose 2 faces disagree on orientation, split
+  std::size_t split_vertices = 0;     ///< extra vertex copies made to separate fans
+  std::size_t isolated_vertices = 0;  ///< input vertices used by no face (kept in output)
+  std::size_t degenerate_faces = 0;   ///< zero-area triangles (kept: they still get UVs)
+  std::size_t isolated_faces = 0;     ///< triangles OpenMesh could not link (given own vertices)
+  std::size_t components = 0;         ///< edge-connected components of the repaired mesh
 };
 
 struct RepairResult {

@@ -24,6 +24,7 @@ struct SegmentOptions {
   int refine_samples = 5;            ///< k of Algorithm 1 (>= 2)
   double threshold = -1.0;           ///< merge threshold eps; < 0 = the score's default
   bool merge = true;                 ///< run Algorithm 2
+  double small_chart = 0.05;         ///< see MergeOptions::small_chart; 0 = paper's merge only
   std::uint64_t seed = 0;            ///< same seed + same mesh => same regions
   /// Called when a stage starts, with its name (e.g. "voronoi"); may be empty.
   std::function<void(const std::string&)> progress;
@@ -34,9 +35,10 @@ struct SegmentResult {
   std::size_t voronoi_regions = 0;
   std::size_t refined_regions = 0;  ///< disks after Algorithm 1
   std::size_t refine_splits = 0;
-  std::size_t regions = 0;          ///< final charts
+  std::size_t regions = 0;  ///< final charts
   std::size_t merges = 0;
-  double threshold = 0.0;           ///< merge threshold used
+  std::size_t small_merges = 0;  ///< small charts merged after Algorithm 2
+  double threshold = 0.0;        ///< merge threshold used
   /// Wall seconds per stage, in order: dual_graph, voronoi, refine, merge.
   std::vector<std::pair<std::string, double>> seconds;
 };
