@@ -130,7 +130,7 @@ CutMeshResult cut_mesh(Mesh& mesh) {
   return result;
 }
 
-void validate_disks(const Mesh& mesh) {
+ComponentTopology validate_disks(const Mesh& mesh) {
   for (auto h : mesh.halfedges()) {
     const auto n = mesh.next_halfedge_handle(h);
     if (mesh.prev_halfedge_handle(n) != h || mesh.from_vertex_handle(n) != mesh.to_vertex_handle(h))
@@ -150,6 +150,7 @@ void validate_disks(const Mesh& mesh) {
                                            ", " + std::to_string(t.boundary_loops) +
                                            " boundary loops)");
   }
+  return ct;
 }
 
 namespace {
@@ -162,10 +163,11 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 
 CutResult cut_to_disk(Mesh& mesh, const CutOptions& options) {
   CutResult result;
-  result.segmentation = segment(mesh, options.segment);
+  DualGraph dual;
+  result.segmentation = segment(mesh, options.segment, &dual);
   result.seconds = result.segmentation.seconds;
   auto t0 = std::chrono::steady_clock::now();
-  if (options.segment.progress) options.segment.progress("cut_graph");
+  if (options.segment.progress) options.segment.progress("cut_prepare");
 
   auto region = face_region(mesh);
   std::vector<int> labels(mesh.n_faces());
@@ -222,7 +224,6 @@ CutResult cut_to_disk(Mesh& mesh, const CutOptions& options) {
       std::vector<int> faces;
       for (std::size_t f = 0; f < labels.size(); ++f)
         if (labels[f] == largest) faces.push_back(int(f));
-      const DualGraph dual = build_dual_graph(mesh, options.segment.metric);
       FpsVoronoi fps(dual);
       std::vector<int> cell;
       const VoronoiResult vr =
@@ -242,7 +243,10 @@ CutResult cut_to_disk(Mesh& mesh, const CutOptions& options) {
   }
   // Components excluded from the graph (disks, pillows) keep one region; the graph sees no
   // boundary between their faces.
-  result.graph = compute_cut_graph(mesh, labels, options.graph);
+  result.seconds.emplace_back("cut_prepare", seconds_since(t0));
+  t0 = std::chrono::steady_clock::now();
+  if (options.segment.progress) options.segment.progress("cut_graph");
+  result.graph = compute_cut_graph(mesh, labels, options.graph, &ct);
   result.seconds.emplace_back("cut_graph", seconds_since(t0));
 
   t0 = std::chrono::steady_clock::now();
@@ -255,14 +259,16 @@ CutResult cut_to_disk(Mesh& mesh, const CutOptions& options) {
     cut[EdgeHandle(e)] = true;
   }
   result.cut = cut_mesh(mesh);
-  validate_disks(mesh);
-  const ComponentTopology after = component_topology(mesh);
+  result.seconds.emplace_back("cut", seconds_since(t0));
+  t0 = std::chrono::steady_clock::now();
+  if (options.segment.progress) options.segment.progress("validate");
+  const ComponentTopology after = validate_disks(mesh);
   result.components = after.components.size();
   for (auto f : mesh.faces()) {
     region[f] = after.face_component[f.idx()];
     result.area += mesh.calc_face_area(f);
   }
-  result.seconds.emplace_back("cut", seconds_since(t0));
+  result.seconds.emplace_back("validate", seconds_since(t0));
   return result;
 }
 

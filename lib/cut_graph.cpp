@@ -96,7 +96,8 @@ std::vector<char> short_boundary_components(const Mesh& mesh, const std::vector<
 }
 
 CutGraphResult compute_cut_graph(const Mesh& mesh, const std::vector<int>& labels,
-                                 const CutGraphOptions& options) {
+                                 const CutGraphOptions& options,
+                                 const ComponentTopology* components) {
   if (labels.size() != mesh.n_faces())
     throw Error(ErrorCode::internal, "compute_cut_graph: one label per face expected");
   CutGraphResult result;
@@ -213,7 +214,9 @@ CutGraphResult compute_cut_graph(const Mesh& mesh, const std::vector<int>& label
     for (int e : s.edges) cut[e] = 1;
   }
   if (options.prune) {
-    const ComponentTopology ct = component_topology(mesh);
+    ComponentTopology computed;
+    if (!components) computed = component_topology(mesh);
+    const ComponentTopology& ct = components ? *components : computed;
     std::vector<std::size_t> component_cut(ct.components.size(), 0);
     std::vector<char> closed(ct.components.size(), 0), prunable(ct.components.size(), 1);
     const std::vector<char> short_boundary = short_boundary_components(

@@ -45,7 +45,7 @@ std::size_t automatic_samples(const Mesh& mesh) {
   return n;
 }
 
-SegmentResult segment(Mesh& mesh, const SegmentOptions& options) {
+SegmentResult segment(Mesh& mesh, const SegmentOptions& options, DualGraph* dual_out) {
   if (options.samples < 0)
     throw Error(ErrorCode::invalid_option, "samples must be >= 1, or 0 for automatic");
   if (!(options.small_chart >= 0.0 && options.small_chart < 1.0))
@@ -58,7 +58,7 @@ SegmentResult segment(Mesh& mesh, const SegmentOptions& options) {
   StageClock clock(result.seconds, options.progress);
 
   clock.start("dual_graph");
-  const DualGraph dual = build_dual_graph(mesh, options.metric);
+  DualGraph dual = build_dual_graph(mesh, options.metric);
 
   clock.start("voronoi");
   std::vector<int> all(mesh.n_faces());
@@ -97,6 +97,7 @@ SegmentResult segment(Mesh& mesh, const SegmentOptions& options) {
 
   auto region = face_region(mesh);
   for (auto f : mesh.faces()) region[f] = labels[f.idx()];
+  if (dual_out) *dual_out = std::move(dual);
   return result;
 }
 

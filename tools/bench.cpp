@@ -2,6 +2,7 @@
 // several runs) and counts as CSV. A measuring tool, not a test.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,8 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* const kStages[] = {"read",   "repair", "dual_graph",   "voronoi",
-                               "refine", "merge",  "parameterize", "pack"};
+const char* const kStages[] = {"read",         "repair",      "dual_graph", "voronoi", "refine",
+                               "merge",        "cut_prepare", "cut_graph",  "cut",     "validate",
+                               "parameterize", "pack",        "write"};
 
 bool is_mesh_file(const fs::path& p) {
   std::string ext = p.extension().string();
@@ -91,7 +93,8 @@ int main(int argc, char** argv) {
       "diskify-bench: run Diskify's stages over mesh files or folders and print CSV with the "
       "median wall seconds of each stage over --runs runs, plus counts and quality figures."};
   std::vector<std::string> inputs;
-  std::string metric = "geodesic", samples = "auto", csv_path;
+  std::string metric = "geodesic", samples = "auto", csv_path, pipeline = "segment", write_dir;
+  std::string weight = "length";
   int runs = 5, refine_samples = 5;
   double threshold = -1.0, small_chart = diskify::SegmentOptions{}.small_chart;
   std::vector<int> levels{0};
@@ -102,6 +105,16 @@ int main(int argc, char** argv) {
   app.add_option("--runs", runs, "runs per mesh; seconds are the median")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  app.add_option("--pipeline", pipeline,
+                 "segment (disk charts, as diskify-segment) or cut (one disk per component, as "
+                 "diskify-cut)")
+      ->check(CLI::IsMember({"segment", "cut"}))
+      ->capture_default_str();
+  app.add_option("--weight", weight, "cut pipeline: boundary weight, length or sharpness")
+      ->check(CLI::IsMember({"length", "sharpness"}))
+      ->capture_default_str();
+  app.add_option("--write-dir", write_dir,
+                 "also write each result OBJ into this folder and time the 'write' stage");
   app.add_option("--metric", metric, "geodesic or isophotic")
       ->check(CLI::IsMember({"geodesic", "isophotic"}))
       ->capture_default_str();
@@ -129,7 +142,11 @@ int main(int argc, char** argv) {
   }
 
   try {
-    diskify::SegmentOptions o;
+    diskify::CutOptions co;
+    co.graph.weight = diskify::parse_boundary_weight(weight);
+    const tools::Pipeline mode =
+        pipeline == "cut" ? tools::Pipeline::cut : tools::Pipeline::segment;
+    diskify::SegmentOptions& o = co.segment;
     o.metric = diskify::parse_metric(metric);
     o.samples = tools::parse_samples("--samples", samples);
     o.refine_samples = refine_samples;
@@ -150,18 +167,24 @@ int main(int argc, char** argv) {
     for (const auto& file : files) {
       for (int level : levels) {
         std::map<std::string, std::vector<double>> times;
-        tools::SegmentRun last;
+        tools::Run last;
         std::string status = "ok";
         try {
           for (int r = 0; r < runs; ++r) {
-            tools::SegmentRun run;
+            tools::Run run;
             run.input = file;
             {
               tools::Stopwatch w(run.seconds, "read");
               run.soup = diskify::read_soup(file);
             }
             for (int l = 0; l < level; ++l) run.soup = subdivide(run.soup);
-            tools::run_segment_stages(run, o, !no_uv, {});
+            tools::run_stages(run, mode, co, !no_uv, {});
+            if (!write_dir.empty() && !no_uv) {
+              tools::Stopwatch w(run.seconds, "write");
+              diskify::write_uv_obj((fs::path(write_dir) / fs::path(file).filename()).string() +
+                                        ".x" + std::to_string(level) + ".obj",
+                                    run.soup, run.repaired.mesh, run.repaired.first_triangle);
+            }
             for (auto& [name, t] : run.seconds) times[name].push_back(t);
             if (r + 1 == runs) last = std::move(run);
           }
@@ -172,7 +195,13 @@ int main(int argc, char** argv) {
         }
         const auto& s = last.segmentation;
         const bool ok_run = status == "ok";
-        const double seam = ok_run ? tools::normalized_seam_length(last.repaired.mesh) : 0.0;
+        // Segment: length of the region boundaries; cut: length of the cut network. Both divided
+        // by sqrt(area).
+        double seam = 0.0;
+        if (ok_run)
+          seam = mode == tools::Pipeline::segment
+                     ? tools::normalized_seam_length(last.repaired.mesh)
+                     : last.cut.graph.cut_length / std::sqrt(std::max(last.cut.area, 1e-300));
         double cut_length = 0.0;
         std::size_t charts = 0;
         if (ok_run && !no_uv) {

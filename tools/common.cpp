@@ -18,62 +18,11 @@ void Stopwatch::stop() {
   out_.emplace_back(name_, std::chrono::duration<double>(end - begin_).count());
 }
 
-SegmentRun run_segment(const std::string& input, const diskify::SegmentOptions& options,
-                       bool unwrap, const std::function<void(const std::string&)>& progress) {
-  SegmentRun run;
-  run.input = input;
+void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options, bool unwrap,
+                const std::function<void(const std::string&)>& progress) {
   auto stage = [&](const char* name) {
     if (progress) progress(name);
   };
-  {
-    stage("read");
-    Stopwatch w(run.seconds, "read");
-    run.soup = diskify::read_soup(input);
-  }
-  run_segment_stages(run, options, unwrap, progress);
-  return run;
-}
-
-void run_segment_stages(SegmentRun& run, const diskify::SegmentOptions& options, bool unwrap,
-                        const std::function<void(const std::string&)>& progress) {
-  auto stage = [&](const char* name) {
-    if (progress) progress(name);
-  };
-  {
-    stage("repair");
-    Stopwatch w(run.seconds, "repair");
-    run.repaired = diskify::repair(run.soup);
-  }
-  diskify::SegmentOptions seg = options;
-  seg.progress = progress;
-  run.segmentation = diskify::segment(run.repaired.mesh, seg);
-  for (auto& s : run.segmentation.seconds) run.seconds.push_back(s);
-  if (unwrap) {
-    {
-      stage("parameterize");
-      Stopwatch w(run.seconds, "parameterize");
-      run.parameterization = diskify::parameterize_tutte(run.repaired.mesh);
-    }
-    {
-      stage("pack");
-      Stopwatch w(run.seconds, "pack");
-      run.packing = diskify::pack_grid(run.repaired.mesh);
-    }
-  }
-}
-
-CutRun run_cut(const std::string& input, const diskify::CutOptions& options,
-               const std::function<void(const std::string&)>& progress) {
-  CutRun run;
-  run.input = input;
-  auto stage = [&](const char* name) {
-    if (progress) progress(name);
-  };
-  {
-    stage("read");
-    Stopwatch w(run.seconds, "read");
-    run.soup = diskify::read_soup(input);
-  }
   {
     stage("repair");
     Stopwatch w(run.seconds, "repair");
@@ -81,8 +30,15 @@ CutRun run_cut(const std::string& input, const diskify::CutOptions& options,
   }
   diskify::CutOptions o = options;
   o.segment.progress = progress;
-  run.cut = diskify::cut_to_disk(run.repaired.mesh, o);
-  for (auto& s : run.cut.seconds) run.seconds.push_back(s);
+  if (pipeline == Pipeline::segment) {
+    run.segmentation = diskify::segment(run.repaired.mesh, o.segment);
+    for (auto& s : run.segmentation.seconds) run.seconds.push_back(s);
+  } else {
+    run.cut = diskify::cut_to_disk(run.repaired.mesh, o);
+    run.segmentation = run.cut.segmentation;
+    for (auto& s : run.cut.seconds) run.seconds.push_back(s);
+  }
+  if (!unwrap) return;
   {
     stage("parameterize");
     Stopwatch w(run.seconds, "parameterize");
@@ -93,6 +49,18 @@ CutRun run_cut(const std::string& input, const diskify::CutOptions& options,
     Stopwatch w(run.seconds, "pack");
     run.packing = diskify::pack_grid(run.repaired.mesh);
   }
+}
+
+Run run_pipeline(const std::string& input, Pipeline pipeline, const diskify::CutOptions& options,
+                 const std::function<void(const std::string&)>& progress) {
+  Run run;
+  run.input = input;
+  {
+    if (progress) progress("read");
+    Stopwatch w(run.seconds, "read");
+    run.soup = diskify::read_soup(input);
+  }
+  run_stages(run, pipeline, options, true, progress);
   return run;
 }
 

@@ -35,40 +35,32 @@ class Stopwatch {
   bool running_ = true;
 };
 
-/// Everything the segmentation pipeline produced for one input.
-struct SegmentRun {
+enum class Pipeline {
+  segment,  ///< disk charts: segment (Algorithms 1-2)
+  cut       ///< one disk per component: segment, then cut (Algorithm 3)
+};
+
+/// Everything the pipeline produced for one input.
+struct Run {
   std::string input;
   diskify::Soup soup;
   diskify::RepairResult repaired;
-  diskify::SegmentResult segmentation;
+  diskify::SegmentResult segmentation;  ///< also set for Pipeline::cut
+  diskify::CutResult cut;               ///< Pipeline::cut only
   diskify::ParameterizeResult parameterization;
   diskify::PackResult packing;
-  Seconds seconds;  ///< read, repair, dual_graph, voronoi, refine, merge, parameterize, pack
+  /// read, repair, dual_graph, voronoi, refine, merge, [cut_graph, cut,] parameterize, pack
+  Seconds seconds;
 };
 
-/// read -> repair -> segment -> (unless !unwrap) Tutte -> grid pack.
-/// `progress` gets each stage name as it starts (may be empty).
-SegmentRun run_segment(const std::string& input, const diskify::SegmentOptions& options,
-                       bool unwrap, const std::function<void(const std::string&)>& progress);
+/// The stages after `read`, on run.soup (already set): repair, then the pipeline's stages, then
+/// (if `unwrap`) Tutte per disk and grid packing. `progress` gets each stage name as it starts.
+void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options, bool unwrap,
+                const std::function<void(const std::string&)>& progress);
 
-/// The stages after `read`, on run.soup (already set).
-void run_segment_stages(SegmentRun& run, const diskify::SegmentOptions& options, bool unwrap,
-                        const std::function<void(const std::string&)>& progress);
-
-/// Everything the cut pipeline produced for one input.
-struct CutRun {
-  std::string input;
-  diskify::Soup soup;
-  diskify::RepairResult repaired;
-  diskify::CutResult cut;
-  diskify::ParameterizeResult parameterization;
-  diskify::PackResult packing;
-  Seconds seconds;  ///< read, repair, segmentation stages, cut_graph, cut, parameterize, pack
-};
-
-/// read -> repair -> segment -> cut graph -> cut -> Tutte per disk -> grid pack.
-CutRun run_cut(const std::string& input, const diskify::CutOptions& options,
-               const std::function<void(const std::string&)>& progress);
+/// read, then run_stages.
+Run run_pipeline(const std::string& input, Pipeline pipeline, const diskify::CutOptions& options,
+                 const std::function<void(const std::string&)>& progress);
 
 /// Parses "auto" (-> 0) or a positive integer; throws diskify::Error(invalid_option) naming
 /// `option` otherwise.

@@ -43,7 +43,7 @@ int run(const Args& a) {
   auto progress = [&](const std::string& stage) {
     if (!a.quiet) std::fprintf(stderr, "[diskify-cut] %s...\n", stage.c_str());
   };
-  tools::CutRun run = tools::run_cut(a.input, o, progress);
+  tools::Run run = tools::run_pipeline(a.input, tools::Pipeline::cut, o, progress);
   diskify::Mesh& mesh = run.repaired.mesh;
   {
     progress("write");

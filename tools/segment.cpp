@@ -21,7 +21,8 @@ struct Args {
 };
 
 int run(const Args& a) {
-  diskify::SegmentOptions o;
+  diskify::CutOptions co;
+  diskify::SegmentOptions& o = co.segment;
   o.metric = diskify::parse_metric(a.metric);
   o.samples = tools::parse_samples("--samples", a.samples);
   if (a.refine_samples < 2)
@@ -41,7 +42,7 @@ int run(const Args& a) {
   auto progress = [&](const std::string& stage) {
     if (!a.quiet) std::fprintf(stderr, "[diskify-segment] %s...\n", stage.c_str());
   };
-  tools::SegmentRun run = tools::run_segment(a.input, o, true, progress);
+  tools::Run run = tools::run_pipeline(a.input, tools::Pipeline::segment, co, progress);
   diskify::Mesh& mesh = run.repaired.mesh;
   {
     progress("write");

@@ -13,6 +13,7 @@
 #include "diskify/cut_graph.hpp"
 #include "diskify/mesh.hpp"
 #include "diskify/segment.hpp"
+#include "diskify/topology.hpp"
 
 namespace diskify {
 
@@ -29,8 +30,9 @@ struct CutMeshResult {
 CutMeshResult cut_mesh(Mesh& mesh);
 
 /// Throws Error(topology) unless every edge-connected component of the mesh is a disk (chi = 1,
-/// exactly one boundary loop) and every vertex is manifold.
-void validate_disks(const Mesh& mesh);
+/// exactly one boundary loop), every vertex is manifold and the halfedge links are consistent.
+/// Returns the components it measured.
+ComponentTopology validate_disks(const Mesh& mesh);
 
 struct CutOptions {
   SegmentOptions segment;  ///< the disk segmentation the cut is built from (merge included)
@@ -42,9 +44,11 @@ struct CutResult {
   std::size_t extra_splits = 0;  ///< regions split so that each non-disk component has >= 3
   CutGraphResult graph;
   CutMeshResult cut;
-  std::size_t components = 0;                           ///< = disks after the cut
-  double area = 0.0;                                    ///< total 3D area (for normalizing lengths)
-  std::vector<std::pair<std::string, double>> seconds;  ///< segmentation stages, cut_graph, cut
+  std::size_t components = 0;  ///< = disks after the cut
+  double area = 0.0;           ///< total 3D area (for normalizing lengths)
+  /// Segmentation stages, then cut_prepare (disk components, extra splits), cut_graph
+  /// (multigraph, spanning tree, pruning), cut (execution) and validate.
+  std::vector<std::pair<std::string, double>> seconds;
 };
 
 /// Segments the mesh into disks, builds the cut (Algorithm 3) and executes it: afterwards every

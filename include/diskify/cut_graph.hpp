@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "diskify/mesh.hpp"
+#include "diskify/topology.hpp"
 
 namespace diskify {
 
@@ -63,7 +64,9 @@ struct CutGraphResult {
 /// region pair, then joining edges of one pair that share a vertex), O(|E| log |E|), and
 /// computes the cut. `labels` must be a disk segmentation (ids 0..k-1) where every component
 /// that is not itself one disk has at least 3 regions (Theorem 1); cut_to_disk ensures this.
+/// `components`, if given, must be component_topology(mesh) (saves recomputing it).
 CutGraphResult compute_cut_graph(const Mesh& mesh, const std::vector<int>& labels,
-                                 const CutGraphOptions& options = {});
+                                 const CutGraphOptions& options = {},
+                                 const ComponentTopology* components = nullptr);
 
 }  // namespace diskify

@@ -45,7 +45,10 @@ struct SegmentResult {
 
 /// Segments the mesh into topological disks and stores the ids (0..regions-1) in
 /// face_region(mesh). Every face gets exactly one region; every region is a disk (checked).
-SegmentResult segment(Mesh& mesh, const SegmentOptions& options = {});
+/// If `dual_out` is given, the dual graph built for the segmentation is moved into it, so that a
+/// later stage (cut_to_disk's extra splits) need not build it again.
+SegmentResult segment(Mesh& mesh, const SegmentOptions& options = {},
+                      DualGraph* dual_out = nullptr);
 
 /// The initial sample count that samples = 0 stands for: sum over components of 2(g + 1).
 std::size_t automatic_samples(const Mesh& mesh);
