@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Reproduces the measurements in BENCHMARKS.md (CSV files into OUT, default bench-results/).
+# Usage: scripts/benchmarks.sh [MESH_FOLDER] [OUT]   (default MESH_FOLDER: ../shared/meshes)
+# Needs a Release build in build/ (scripts/test.sh or the README's first command).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+meshes="${1:-../shared/meshes}"
+out="${2:-bench-results}"
+bench=build/tools/diskify-bench
+mkdir -p "$out"
+
+# Speed, issue "segmentation": read + repair + segmentation without UVs.
+$bench "$meshes/turbineblade.ply" --runs 5 --no-uv --csv "$out/turbineblade_segment.csv"
+# Merging with 1000 initial samples.
+$bench "$meshes/stanford-bunny.obj" --runs 5 --no-uv --samples 1000 --csv "$out/bunny_1000.csv"
+# Scaling: 1-to-4 midpoint subdivision, 6k to 2.3M faces.
+$bench "$meshes/spot.obj" "$meshes/fertility.off" --runs 3 --no-uv --subdivide 0,1,2,3,4 \
+  --csv "$out/scaling.csv"
+# Quality of the default segmentation on every mesh (with Tutte + grid atlas).
+$bench "$meshes" --runs 3 --csv "$out/segment_default.csv"
+# Parameter study (one run each: counts do not depend on timing).
+for t in 0.7624 0.5 0.3 0; do
+  $bench "$meshes" --runs 1 --small-chart 0 --threshold "$t" --csv "$out/segment_threshold_$t.csv"
+done
+for f in 0 0.01 0.02 0.05 0.1; do
+  $bench "$meshes" --runs 1 --small-chart "$f" --csv "$out/segment_small_$f.csv"
+done
+for s in 5 10 20; do
+  $bench "$meshes" --runs 1 --samples "$s" --csv "$out/segment_samples_$s.csv"
+done
+$bench "$meshes" --runs 1 --metric isophotic --csv "$out/segment_isophotic.csv"
+# Cut pipeline: geodesic + length, isophotic + sharpness; kitten and turbineblade with writing.
+$bench "$meshes" --runs 3 --pipeline cut --csv "$out/cut_geodesic.csv"
+$bench "$meshes" --runs 1 --pipeline cut --metric isophotic --weight sharpness \
+  --csv "$out/cut_isophotic.csv"
+tmp="$(mktemp -d)"
+$bench "$meshes/kitten.obj" "$meshes/turbineblade.ply" --runs 5 --pipeline cut --write-dir "$tmp" \
+  --csv "$out/cut_timing.csv"
+rm -rf "$tmp"
+echo "results in $out/"
