@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "diskify/error.hpp"
@@ -62,6 +63,67 @@ Run run_pipeline(const std::string& input, Pipeline pipeline, const diskify::Cut
   }
   run_stages(run, pipeline, options, true, progress);
   return run;
+}
+
+void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default_output) {
+  app.add_option("INPUT", a.input, "input mesh (.obj .off .ply .stl)")->required();
+  app.add_option("-o,--output", a.output, "output OBJ (default: " + default_output + ")");
+  app.add_option("--metric", a.metric,
+                 "distance on the dual graph: geodesic (eq. 5; merge by perimeter/area) or "
+                 "isophotic (eq. 6; merge by sharpness)")
+      ->check(CLI::IsMember({"geodesic", "isophotic"}))
+      ->capture_default_str();
+  app.add_option("--samples", a.samples,
+                 "initial farthest-point samples: a positive integer, or auto = 2(g+1) per "
+                 "component of genus g")
+      ->capture_default_str();
+  app.add_option("--refine-samples", a.refine_samples,
+                 "samples per split of a non-disk region (Algorithm 1), at least 2")
+      ->capture_default_str();
+  app.add_option("--threshold", a.threshold,
+                 "merge while the best score >= EPS; default: eps_5 = 0.7624 (geodesic) or "
+                 "0.01 (isophotic)");
+  app.add_option("--small-chart", a.small_chart,
+                 "after merging, charts below this fraction of their component's area merge into "
+                 "their best neighbour when the union is a disk; 0 = the paper's merge only")
+      ->check(CLI::Range(0.0, 0.999))
+      ->capture_default_str();
+  app.add_flag("--no-merge", a.no_merge, "skip region merging (Algorithm 2)");
+  app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")
+      ->capture_default_str();
+  app.add_flag("-q,--quiet", a.quiet, "print nothing but errors");
+  app.add_option("--report", a.report, "JSON report path (default: next to the output, .json)");
+}
+
+diskify::SegmentOptions segment_options(const CommonArgs& a) {
+  diskify::SegmentOptions o;
+  o.metric = diskify::parse_metric(a.metric);
+  o.samples = parse_samples("--samples", a.samples);
+  if (a.refine_samples < 2)
+    throw diskify::Error(
+        diskify::ErrorCode::invalid_option,
+        "--refine-samples: must be at least 2 (got " + std::to_string(a.refine_samples) + ")");
+  o.refine_samples = a.refine_samples;
+  o.threshold = a.threshold;
+  o.small_chart = a.small_chart;
+  o.merge = !a.no_merge;
+  o.seed = a.seed;
+  return o;
+}
+
+int tool_main(CLI::App& app, int argc, char** argv, const char* tool,
+              const std::function<int()>& run) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return run();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", tool, e.what());
+    return 1;
+  }
 }
 
 int parse_samples(const std::string& option, const std::string& value) {

@@ -2,6 +2,7 @@
 // Shared by the diskify-* tools: the segmentation pipeline with per-stage timing, option
 // parsing helpers and the JSON report.
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -61,6 +62,31 @@ void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options,
 /// read, then run_stages.
 Run run_pipeline(const std::string& input, Pipeline pipeline, const diskify::CutOptions& options,
                  const std::function<void(const std::string&)>& progress);
+
+/// Options that diskify-segment and diskify-cut share: input, outputs, the segmentation.
+struct CommonArgs {
+  std::string input, output, report;
+  std::string metric = "geodesic";
+  std::string samples = "auto";
+  int refine_samples = diskify::SegmentOptions{}.refine_samples;
+  double threshold = -1.0;
+  double small_chart = diskify::SegmentOptions{}.small_chart;
+  bool no_merge = false;
+  std::uint64_t seed = 0;
+  bool quiet = false;
+};
+
+/// Declares the shared options on `app`; `default_output` describes the -o default.
+void add_common_options(CLI::App& app, CommonArgs& args, const std::string& default_output);
+
+/// The segmentation options the shared arguments ask for; throws Error(invalid_option) naming
+/// the option for a bad value.
+diskify::SegmentOptions segment_options(const CommonArgs& args);
+
+/// Parses the command line and runs `run`, turning every exception into a one-line
+/// "<tool>: error: ..." on stderr and exit status 1 (2 for usage errors, from CLI11).
+int tool_main(CLI::App& app, int argc, char** argv, const char* tool,
+              const std::function<int()>& run);
 
 /// Parses "auto" (-> 0) or a positive integer; throws diskify::Error(invalid_option) naming
 /// `option` otherwise.

@@ -9,31 +9,16 @@
 
 namespace {
 
-struct Args {
-  std::string input, output, report;
-  std::string metric = "geodesic", weight = "length", samples = "auto";
-  int refine_samples = 5;
-  double threshold = -1.0;
-  double small_chart = 0.05;
-  bool no_merge = false, no_prune = false, quiet = false;
-  std::uint64_t seed = 0;
+struct CutArgs {
+  std::string weight = "length";
+  bool no_prune = false;
 };
 
-int run(const Args& a) {
+int run(const tools::CommonArgs& a, const CutArgs& cut_args) {
   diskify::CutOptions o;
-  o.segment.metric = diskify::parse_metric(a.metric);
-  o.segment.samples = tools::parse_samples("--samples", a.samples);
-  if (a.refine_samples < 2)
-    throw diskify::Error(
-        diskify::ErrorCode::invalid_option,
-        "--refine-samples: must be at least 2 (got " + std::to_string(a.refine_samples) + ")");
-  o.segment.refine_samples = a.refine_samples;
-  o.segment.threshold = a.threshold;
-  o.segment.small_chart = a.small_chart;
-  o.segment.merge = !a.no_merge;
-  o.segment.seed = a.seed;
-  o.graph.weight = diskify::parse_boundary_weight(a.weight);
-  o.graph.prune = !a.no_prune;
+  o.segment = tools::segment_options(a);
+  o.graph.weight = diskify::parse_boundary_weight(cut_args.weight);
+  o.graph.prune = !cut_args.no_prune;
 
   const std::string output = a.output.empty() ? tools::stem(a.input) + "_cut.obj" : a.output;
   const std::string base = tools::strip_extension(output);
@@ -58,7 +43,7 @@ int run(const Args& a) {
   j["input"] = a.input;
   j["outputs"] = {{"obj", output}, {"cut_polylines", polylines}};
   j["options"] = {{"metric", a.metric},
-                  {"weight", a.weight},
+                  {"weight", cut_args.weight},
                   {"samples", o.segment.samples},
                   {"refine_samples", o.segment.refine_samples},
                   {"threshold", c.segmentation.threshold},
@@ -121,44 +106,14 @@ int main(int argc, char** argv) {
       "an OBJ with the input's own vertices and faces plus per-corner UVs (seams show as "
       "different vt on the two sides of a cut edge), the cut as OBJ polylines (.cut.obj) and a "
       "JSON report."};
-  Args a;
-  app.add_option("INPUT", a.input, "input mesh (.obj .off .ply .stl)")->required();
-  app.add_option("-o,--output", a.output,
-                 "output OBJ (default: <input name>_cut.obj in the current folder)");
-  app.add_option("--metric", a.metric, "distance for the disk segmentation: geodesic or isophotic")
-      ->check(CLI::IsMember({"geodesic", "isophotic"}))
-      ->capture_default_str();
-  app.add_option("--weight", a.weight,
+  tools::CommonArgs a;
+  CutArgs c;
+  tools::add_common_options(app, a, "<input name>_cut.obj in the current folder");
+  app.add_option("--weight", c.weight,
                  "boundary weight of the spanning tree: length (short cut) or sharpness (cut "
                  "along sharp features)")
       ->check(CLI::IsMember({"length", "sharpness"}))
       ->capture_default_str();
-  app.add_option("--samples", a.samples, "initial samples: auto = 2(g+1) per component, or N")
-      ->capture_default_str();
-  app.add_option("--refine-samples", a.refine_samples, "samples per split, at least 2")
-      ->capture_default_str();
-  app.add_option("--threshold", a.threshold,
-                 "merge threshold of the segmentation (default: eps_5 or 0.01 by metric)");
-  app.add_option("--small-chart", a.small_chart,
-                 "after merging, charts below this fraction of their component's area merge into "
-                 "their best neighbour when the union is a disk; 0 = the paper's merge only")
-      ->check(CLI::Range(0.0, 0.999))
-      ->capture_default_str();
-  app.add_flag("--no-merge", a.no_merge, "build the cut from the refined Voronoi disks, unmerged");
-  app.add_flag("--no-prune", a.no_prune, "keep dangling branches of the cut (longer cut)");
-  app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")
-      ->capture_default_str();
-  app.add_flag("-q,--quiet", a.quiet, "print nothing but errors");
-  app.add_option("--report", a.report, "JSON report path (default: next to the output, .json)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  try {
-    return run(a);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "diskify-cut: error: %s\n", e.what());
-    return 1;
-  }
+  app.add_flag("--no-prune", c.no_prune, "keep dangling branches of the cut (longer cut)");
+  return tools::tool_main(app, argc, argv, "diskify-cut", [&] { return run(a, c); });
 }

@@ -8,32 +8,10 @@
 
 namespace {
 
-struct Args {
-  std::string input, output, report;
-  std::string metric = "geodesic";
-  std::string samples = "auto";
-  int refine_samples = 5;
-  double threshold = -1.0;
-  double small_chart = 0.05;
-  bool no_merge = false;
-  std::uint64_t seed = 0;
-  bool quiet = false;
-};
-
-int run(const Args& a) {
+int run(const tools::CommonArgs& a) {
   diskify::CutOptions co;
-  diskify::SegmentOptions& o = co.segment;
-  o.metric = diskify::parse_metric(a.metric);
-  o.samples = tools::parse_samples("--samples", a.samples);
-  if (a.refine_samples < 2)
-    throw diskify::Error(
-        diskify::ErrorCode::invalid_option,
-        "--refine-samples: must be at least 2 (got " + std::to_string(a.refine_samples) + ")");
-  o.refine_samples = a.refine_samples;
-  o.threshold = a.threshold;
-  o.small_chart = a.small_chart;
-  o.merge = !a.no_merge;
-  o.seed = a.seed;
+  co.segment = tools::segment_options(a);
+  const diskify::SegmentOptions& o = co.segment;
 
   const std::string output = a.output.empty() ? tools::stem(a.input) + "_segmented.obj" : a.output;
   const std::string base = tools::strip_extension(output);
@@ -119,47 +97,7 @@ int main(int argc, char** argv) {
       "atlas.\nReads OBJ, OFF, PLY (ascii/binary) and STL; writes an OBJ with the input's own "
       "vertices and faces plus per-corner UVs, the per-face region ids (.regions.txt), a PLY "
       "colored by region (.regions.ply) and a JSON report."};
-  Args a;
-  app.add_option("INPUT", a.input, "input mesh (.obj .off .ply .stl)")->required();
-  app.add_option("-o,--output", a.output,
-                 "output OBJ (default: <input name>_segmented.obj in the current folder)");
-  app.add_option("--metric", a.metric,
-                 "distance on the dual graph: geodesic (eq. 5; merge by perimeter/area) or "
-                 "isophotic (eq. 6; merge by sharpness)")
-      ->check(CLI::IsMember({"geodesic", "isophotic"}))
-      ->capture_default_str();
-  app.add_option("--samples", a.samples,
-                 "initial farthest-point samples: a positive integer, or auto = 2(g+1) per "
-                 "component of genus g")
-      ->capture_default_str();
-  app.add_option("--refine-samples", a.refine_samples,
-                 "samples per split of a non-disk region (Algorithm 1), at least 2")
-      ->capture_default_str();
-  app.add_option("--threshold", a.threshold,
-                 "merge while the best score >= EPS; default: eps_5 = 0.7624 (geodesic) or "
-                 "0.01 (isophotic)");
-  app.add_option("--small-chart", a.small_chart,
-                 "after merging, charts below this fraction of their component's area merge into "
-                 "their best neighbour when the union is a disk; 0 = the paper's merge only")
-      ->check(CLI::Range(0.0, 0.999))
-      ->capture_default_str();
-  app.add_flag("--no-merge", a.no_merge, "skip region merging (Algorithm 2)");
-  app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")
-      ->capture_default_str();
-  app.add_flag("-q,--quiet", a.quiet, "print nothing but errors");
-  app.add_option("--report", a.report, "JSON report path (default: next to the output, .json)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  try {
-    return run(a);
-  } catch (const diskify::Error& e) {
-    std::fprintf(stderr, "diskify-segment: error: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "diskify-segment: error: %s\n", e.what());
-    return 1;
-  }
+  tools::CommonArgs a;
+  tools::add_common_options(app, a, "<input name>_segmented.obj in the current folder");
+  return tools::tool_main(app, argc, argv, "diskify-segment", [&] { return run(a); });
 }
