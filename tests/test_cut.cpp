@@ -220,3 +220,36 @@ TEST_CASE("cut_mesh: cycles and cuts touching the boundary, exact counts") {
     CHECK(t.euler() == 0);
   }
 }
+
+TEST_CASE("cut graph: single-point contacts are not edges; one edge per boundary component") {
+  // Four quadrants of a square: the diagonal pairs touch only at the center vertex.
+  RepairResult q = repair(fixtures::disk(4));
+  std::vector<int> labels(q.mesh.n_faces());
+  for (auto f : q.mesh.faces()) {
+    const auto c = q.mesh.calc_face_centroid(f);
+    labels[f.idx()] = (c[0] < 2.0 ? 0 : 1) + (c[1] < 2.0 ? 0 : 2);
+  }
+  const CutGraphResult g = compute_cut_graph(q.mesh, labels);
+  REQUIRE(g.segments.size() == 4);
+  for (const auto& s : g.segments) {
+    CHECK_FALSE((s.region_a == 0 && s.region_b == 3));
+    CHECK_FALSE((s.region_a == 1 && s.region_b == 2));
+    CHECK(s.edges.size() == 2);  // each shared side is two grid edges long
+    CHECK(s.length == doctest::Approx(2.0));
+  }
+  CHECK(g.tree_segments == 3);
+  CHECK(g.cut_segments == 1);
+  // Length weights: w = L* - L_B, all equal here (ties broken by segment id).
+  for (const auto& s : g.segments) CHECK(s.weight == doctest::Approx(0.0));
+
+  // An open cylinder in two halves: the halves share two separate segments, so the multigraph
+  // has two parallel edges between the same pair of regions.
+  RepairResult cyl = repair(fixtures::open_cylinder(24, 4));
+  std::vector<int> halves(cyl.mesh.n_faces());
+  for (auto f : cyl.mesh.faces()) halves[f.idx()] = cyl.mesh.calc_face_centroid(f)[1] < 0.0 ? 0 : 1;
+  const CutGraphResult h = compute_cut_graph(cyl.mesh, halves);
+  CHECK(h.segments.size() == 2);
+  CHECK(h.tree_segments == 1);
+  CHECK(h.cut_segments == 1);
+  CHECK(h.cut_edges.size() == 4);  // one vertical line of the 4-row cylinder
+}
