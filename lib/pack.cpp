@@ -1,12 +1,16 @@
 /// \file pack.cpp
-/// The paper's grid packing (section 4.3): one square cell per chart, best of `rotations` angles.
+/// The paper's grid packing (section 4.3): one square cell per chart, best of `rotations` angles;
+/// and the texel-density-keeping packers (skyline on bounding rectangles, horizon on outlines).
 
 #include "diskify/pack.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "diskify/error.hpp"
@@ -210,6 +214,540 @@ PackResult pack_grid(Mesh& mesh, const PackOptions& options) {
   double area = 0.0;
   for (FaceHandle f : mesh.faces()) {
     const HalfedgeHandle h0 = mesh.halfedge_handle(f);
+    const HalfedgeHandle h1 = mesh.next_halfedge_handle(h0);
+    const HalfedgeHandle h2 = mesh.next_halfedge_handle(h1);
+    area += 0.5 * std::abs(cross(uv[h0], uv[h1], uv[h2]));
+  }
+  result.utilization = area;
+  return result;
+}
+
+// ------------------------------------------------------------------------------------------------
+// skyline and horizon
+
+namespace {
+
+constexpr int kMaxResolution = 32768;
+/// Horizon columns at most (the placement search costs columns x chart width per chart).
+constexpr int kMaxColumns = 2048;
+/// Rasterized outlines grow by this much (in texels) on every side, against rounding.
+constexpr double kRasterSlack = 1e-7;
+/// The scale search stops once its bracket [fits, does not fit] is this tight (relative).
+constexpr double kScaleTolerance = 1e-3;
+/// Hard cap on the packings one search tries (the bracket shrinks long before).
+constexpr int kMaxAttempts = 80;
+/// A UV may leave [0,1] by this much through rounding before it is clamped; more is a bug.
+constexpr double kClampSlack = 1e-9;
+
+struct Segment {
+  Vec2 a, b;
+};
+
+/// One chart in its own frame: scaled to the common texel density, rotated to its minimum-area
+/// rectangle, that rectangle moved to [0, w] x [0, h].
+struct Chart {
+  int id = 0;
+  const int* faces = nullptr;
+  int n_faces = 0;
+  double density = 0.0;           ///< chart UV -> density units (3D length)
+  double c = 1.0, s = 0.0;        ///< rotation to the minimum-area rectangle
+  Vec2 origin{0.0, 0.0};          ///< rectangle corner, subtracted after the rotation
+  double w = 0.0, h = 0.0;        ///< rectangle size in density units
+  double area = 0.0;              ///< UV area in density units (= 3D area for ordinary charts)
+  std::vector<Segment> segments;  ///< distinct UV edges, in the local frame
+
+  Vec2 local(const Vec2& uv) const {
+    const Vec2 p = density * uv;
+    return Vec2(c * p[0] - s * p[1] - origin[0], s * p[0] + c * p[1] - origin[1]);
+  }
+};
+
+/// Quarter turns (counter-clockwise) of a point of the [0, w] x [0, h] frame, landing again in
+/// the positive quadrant: o = 0, 1, 2, 3 turns by 0, 90, 180, 270 degrees.
+Vec2 turn(const Vec2& p, int o, double w, double h) {
+  switch (o) {
+    case 0:
+      return p;
+    case 1:
+      return Vec2(h - p[1], p[0]);
+    case 2:
+      return Vec2(w - p[0], h - p[1]);
+    default:
+      return Vec2(p[1], w - p[0]);
+  }
+}
+
+/// Texel-column coordinates of a local point in orientation o at f texels per density unit,
+/// offset by the half padding r. Rasterization and the final UVs both go through here, so the
+/// two agree bit for bit.
+Vec2 to_columns(const Chart& chart, const Vec2& local, int o, double f, double r) {
+  const Vec2 q = turn(local, o, chart.w, chart.h);
+  return Vec2(r + f * q[0], r + f * q[1]);
+}
+
+/// The rotation (cosine, sine) that takes the minimum-area bounding rectangle of a convex
+/// polygon (counter-clockwise, no collinear points) to the axes: rotating calipers, each hull
+/// edge direction tried once with the three other calipers advanced monotonically (the
+/// optimal rectangle has a side on a hull edge, Freeman & Shapira 1975). Exact ties keep the
+/// first edge.
+std::pair<double, double> min_area_rotation(const std::vector<Vec2>& hull) {
+  const std::size_t n = hull.size();
+  auto unit = [](const Vec2& d) {
+    const double len = d.norm();
+    return len > 0.0 ? Vec2(d[0] / len, d[1] / len) : Vec2(1.0, 0.0);
+  };
+  if (n < 2) return {1.0, 0.0};
+  if (n == 2) {
+    const Vec2 e = unit(hull[1] - hull[0]);
+    return {e[0], -e[1]};
+  }
+  auto dot = [](const Vec2& a, const Vec2& b) { return a[0] * b[0] + a[1] * b[1]; };
+  auto next = [n](std::size_t i) { return i + 1 == n ? 0 : i + 1; };
+  std::size_t right = 0, top = 0, left = 0;
+  double best_area = std::numeric_limits<double>::infinity();
+  Vec2 best_e(1.0, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 e = unit(hull[next(i)] - hull[i]);
+    const Vec2 normal(-e[1], e[0]);  // points inside (counter-clockwise hull)
+    if (i == 0) {
+      for (std::size_t j = 1; j < n; ++j) {
+        if (dot(hull[j], e) > dot(hull[right], e)) right = j;
+        if (dot(hull[j], normal) > dot(hull[top], normal)) top = j;
+        if (dot(hull[j], e) < dot(hull[left], e)) left = j;
+      }
+    } else {
+      for (std::size_t k = 0; k < n && dot(hull[next(right)] - hull[right], e) > 0.0; ++k)
+        right = next(right);
+      for (std::size_t k = 0; k < n && dot(hull[next(top)] - hull[top], normal) > 0.0; ++k)
+        top = next(top);
+      for (std::size_t k = 0; k < n && dot(hull[next(left)] - hull[left], e) < 0.0; ++k)
+        left = next(left);
+    }
+    const double width = dot(hull[right] - hull[left], e);
+    const double height = dot(hull[top] - hull[i], normal);
+    const double area = width * height;
+    if (area < best_area * (1.0 - kTieTolerance)) {
+      best_area = area;
+      best_e = e;
+    }
+  }
+  // (x, y) -> (x e + y e_perp): rotation by minus the angle of e.
+  return {best_e[0], -best_e[1]};
+}
+
+double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return 0.5 * ((b - a) % (c - a)).norm();
+}
+
+/// Builds the chart's frame: density (eq.: UV area = 3D area), minimum-area rotation, segments.
+Chart make_chart(Mesh& mesh, const OpenMesh::FProp<int>& region, const OpenMesh::HProp<Vec2>& uv,
+                 int id, const int* faces, int n_faces, std::vector<Vec2>& points,
+                 std::vector<Vec2>& hull) {
+  using OpenMesh::FaceHandle;
+  using OpenMesh::HalfedgeHandle;
+  Chart chart;
+  chart.id = id;
+  chart.faces = faces;
+  chart.n_faces = n_faces;
+
+  double area3 = 0.0, area_uv = 0.0, length3 = 0.0, length_uv = 0.0;
+  int positive = 0, negative = 0;  // UV triangles turning counter-clockwise / clockwise
+  for (int i = 0; i < n_faces; ++i) {
+    const FaceHandle f(faces[i]);
+    const HalfedgeHandle h0 = mesh.halfedge_handle(f);
+    const HalfedgeHandle h1 = mesh.next_halfedge_handle(h0);
+    const HalfedgeHandle h2 = mesh.next_halfedge_handle(h1);
+    const Vec3& p0 = mesh.point(mesh.to_vertex_handle(h0));
+    const Vec3& p1 = mesh.point(mesh.to_vertex_handle(h1));
+    const Vec3& p2 = mesh.point(mesh.to_vertex_handle(h2));
+    const Vec2 q0 = uv[h0], q1 = uv[h1], q2 = uv[h2];
+    for (const Vec2& q : {q0, q1, q2})
+      if (!std::isfinite(q[0]) || !std::isfinite(q[1]))
+        throw Error(ErrorCode::invalid_input,
+                    "chart " + std::to_string(id) + " has a non-finite UV");
+    const double twice_signed = cross(q0, q1, q2);
+    positive += twice_signed > 0.0;
+    negative += twice_signed < 0.0;
+    area3 += triangle_area(p0, p1, p2);
+    area_uv += 0.5 * std::abs(twice_signed);
+    length3 += (p1 - p0).norm() + (p2 - p1).norm() + (p0 - p2).norm();
+    length_uv += (q1 - q0).norm() + (q2 - q1).norm() + (q0 - q2).norm();
+  }
+  if (area3 > 0.0 && area_uv > 0.0)
+    chart.density = std::sqrt(area3 / area_uv);
+  else if (length3 > 0.0 && length_uv > 0.0)
+    chart.density = length3 / length_uv;  // a sliver: keep its length instead
+  else
+    chart.density = 0.0;  // no extent in 3D or in UV: a point
+  chart.area = chart.density * chart.density * area_uv;
+
+  // An edge is interior to the chart when the face across it is in the chart and agrees on
+  // both corner UVs. When every UV triangle turns the same way, the union of the triangles is
+  // bounded by the other (outline) edges: a point on an interior edge, or a vertex all of whose
+  // edges are interior, has triangles all around it. So only outline edges are rasterized and
+  // only their ends enter the convex hull; with flipped or degenerate UV triangles, all are.
+  const bool outline_only = positive == n_faces || negative == n_faces;
+  auto interior = [&](HalfedgeHandle h) {
+    const HalfedgeHandle o = mesh.opposite_halfedge_handle(h);
+    const FaceHandle g = mesh.face_handle(o);
+    return g.is_valid() && region[g] == id && uv[o] == uv[mesh.prev_halfedge_handle(h)] &&
+           uv[mesh.prev_halfedge_handle(o)] == uv[h];
+  };
+  std::vector<std::pair<HalfedgeHandle, HalfedgeHandle>> kept;  // (from corner, to corner)
+  kept.reserve(static_cast<std::size_t>(outline_only ? n_faces : 3 * n_faces));
+  for (int i = 0; i < n_faces; ++i)
+    for (HalfedgeHandle h : mesh.fh_range(FaceHandle(faces[i]))) {
+      if (interior(h)) {
+        // Twice in the chart: rasterize it once (from the smaller halfedge), or not at all.
+        if (outline_only || mesh.opposite_halfedge_handle(h).idx() < h.idx()) continue;
+      }
+      kept.emplace_back(mesh.prev_halfedge_handle(h), h);
+    }
+
+  points.clear();
+  for (const auto& [from, to] : kept) {
+    points.push_back(chart.density * uv[from]);
+    points.push_back(chart.density * uv[to]);
+  }
+  std::sort(points.begin(), points.end(), lex_less);
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  if (points.size() >= 3) {
+    convex_hull(points, hull);
+  } else {
+    hull = points;
+  }
+  std::tie(chart.c, chart.s) = min_area_rotation(hull);
+
+  // Rectangle corner from every corner's rotated UV, so that the local frame contains all of
+  // them exactly: local() then gives 0 <= x <= w and 0 <= y <= h.
+  const double inf = std::numeric_limits<double>::infinity();
+  double x0 = inf, y0 = inf;
+  for (int i = 0; i < n_faces; ++i)
+    for (HalfedgeHandle h : mesh.fh_range(FaceHandle(faces[i]))) {
+      const Vec2 p = chart.density * uv[h];
+      x0 = std::min(x0, chart.c * p[0] - chart.s * p[1]);
+      y0 = std::min(y0, chart.s * p[0] + chart.c * p[1]);
+    }
+  chart.origin = Vec2(x0, y0);
+  for (int i = 0; i < n_faces; ++i)
+    for (HalfedgeHandle h : mesh.fh_range(FaceHandle(faces[i]))) {
+      const Vec2 q = chart.local(uv[h]);
+      chart.w = std::max(chart.w, q[0]);
+      chart.h = std::max(chart.h, q[1]);
+    }
+  chart.segments.reserve(kept.size());
+  for (const auto& [from, to] : kept)
+    chart.segments.push_back(Segment{chart.local(uv[from]), chart.local(uv[to])});
+  return chart;
+}
+
+/// A chart's padded footprint in one orientation, per texel column: it occupies
+/// [y + bottom[i], y + top[i]] of column x + i when placed at (x, y). Empty columns have
+/// bottom = +inf, top = -inf.
+struct Profile {
+  int columns = 0;
+  std::vector<double> bottom, top;
+  double height = 0.0;  ///< max of top
+  double shift = 0.0;   ///< added to to_columns()'s y to get the profile's frame
+};
+
+/// Rasterizes the chart's edges into per-column extents (every point of a triangle clipped to a
+/// column strip lies between that strip's lowest and highest edge point), then grows them by
+/// the half padding r in x and y (a max-norm dilation, rounded out to whole columns).
+/// `rectangle` uses the padded bounding rectangle instead (skyline).
+void make_profile(const Chart& chart, int o, double f, double r, bool rectangle, Profile& p,
+                  std::vector<double>& lo, std::vector<double>& hi) {
+  const double wo = o % 2 == 0 ? chart.w : chart.h;
+  const double ho = o % 2 == 0 ? chart.h : chart.w;
+  const double inf = std::numeric_limits<double>::infinity();
+  const int n = std::max(1, static_cast<int>(std::ceil(f * wo + 2.0 * r)));
+  p.columns = n;
+  p.bottom.assign(static_cast<std::size_t>(n), inf);
+  p.top.assign(static_cast<std::size_t>(n), -inf);
+  if (rectangle) {
+    std::fill(p.bottom.begin(), p.bottom.end(), 0.0);
+    std::fill(p.top.begin(), p.top.end(), f * ho + 2.0 * r + 2.0 * kRasterSlack);
+    p.height = p.top[0];
+    p.shift = kRasterSlack;
+    return;
+  }
+  lo.assign(static_cast<std::size_t>(n), inf);
+  hi.assign(static_cast<std::size_t>(n), -inf);
+  auto column = [n](double x) { return std::clamp(static_cast<int>(std::floor(x)), 0, n - 1); };
+  auto mark = [&](int col, double y0, double y1) {
+    lo[col] = std::min(lo[col], std::min(y0, y1));
+    hi[col] = std::max(hi[col], std::max(y0, y1));
+  };
+  for (const Segment& seg : chart.segments) {
+    Vec2 a = to_columns(chart, seg.a, o, f, r), b = to_columns(chart, seg.b, o, f, r);
+    if (b[0] < a[0]) std::swap(a, b);
+    const int c0 = column(a[0]), c1 = column(b[0]);
+    if (c0 == c1) {
+      mark(c0, a[1], b[1]);
+      continue;
+    }
+    const double slope = (b[1] - a[1]) / (b[0] - a[0]);  // b[0] > a[0]: different columns
+    for (int c = c0; c <= c1; ++c) {
+      const double xa = std::max(a[0], static_cast<double>(c));
+      const double xb = std::min(b[0], static_cast<double>(c + 1));
+      mark(c, a[1] + slope * (xa - a[0]), a[1] + slope * (xb - a[0]));
+    }
+  }
+  const int reach = static_cast<int>(std::ceil(r));
+  double y_min = inf;
+  for (int c = 0; c < n; ++c) {
+    double b = inf, t = -inf;
+    for (int d = std::max(0, c - reach); d <= std::min(n - 1, c + reach); ++d) {
+      b = std::min(b, lo[d]);
+      t = std::max(t, hi[d]);
+    }
+    p.bottom[c] = b - r - kRasterSlack;
+    p.top[c] = t + r + kRasterSlack;
+    y_min = std::min(y_min, p.bottom[c]);
+  }
+  // A chart has at least one corner, so some column is not empty.
+  p.height = -inf;
+  for (int c = 0; c < n; ++c) {
+    p.bottom[c] -= y_min;
+    p.top[c] -= y_min;
+    p.height = std::max(p.height, p.top[c]);
+  }
+  p.shift = -y_min;
+}
+
+struct Placement {
+  int x = 0;       ///< first texel column
+  double y = 0.0;  ///< bottom of the profile, in texels
+  int orientation = 0;
+  double shift = 0.0;  ///< the profile's shift
+};
+
+/// Packs the charts (in `order`) at f texels per density unit into a W x W square of texel
+/// columns, each chart at its lowest-top position over the orientations tried (ties: smaller
+/// x, then the earlier orientation). False as soon as one chart does not fit.
+class Packer {
+ public:
+  Packer(const std::vector<Chart>& charts, const std::vector<int>& order, int columns, double r,
+         int orientations, bool rectangles)
+      : charts_(charts),
+        order_(order),
+        columns_(columns),
+        r_(r),
+        orientations_(rectangles ? std::min(orientations, 2) : orientations),
+        rectangles_(rectangles) {}
+
+  bool run(double f, std::vector<Placement>& placements) {
+    placements.assign(charts_.size(), Placement{});
+    horizon_.assign(static_cast<std::size_t>(columns_), 0.0);
+    const double limit = static_cast<double>(columns_);
+    for (int index : order_) {
+      const Chart& chart = charts_[index];
+      double best_top = limit;
+      int best_x = -1, best_o = -1;
+      double best_y = 0.0;
+      for (int o = 0; o < orientations_; ++o) {
+        Profile& p = profiles_[o];
+        make_profile(chart, o, f, r_, rectangles_, p, lo_, hi_);
+        if (p.columns > columns_ || !(p.height < best_top)) continue;
+        const double* bottom = p.bottom.data();
+        // The column that ruled the last position out usually rules the next one out too (a
+        // peak of the horizon stays under the chart as it slides): test it first.
+        int hint = 0;  // absolute horizon column
+        for (int x = 0; x + p.columns <= columns_; ++x) {
+          if (!(p.height < best_top)) break;  // y >= 0: nothing left can end lower
+          const double* h = horizon_.data() + x;
+          if (hint >= x && hint < x + p.columns &&
+              h[hint - x] - bottom[hint - x] + p.height >= best_top)
+            continue;
+          double y = 0.0;
+          bool beaten = false;
+          for (int i = 0; i < p.columns; ++i) {
+            const double need = h[i] - bottom[i];
+            if (need > y) {
+              y = need;
+              if (y + p.height >= best_top) {
+                beaten = true;
+                hint = x + i;
+                break;
+              }
+            }
+          }
+          if (beaten || !(y + p.height < best_top)) continue;
+          best_top = y + p.height;
+          best_x = x;
+          best_y = y;
+          best_o = o;
+        }
+      }
+      if (best_x < 0) return false;
+      const Profile& p = profiles_[best_o];  // one slot per orientation: still intact
+      for (int i = 0; i < p.columns; ++i) {
+        double& h = horizon_[best_x + i];
+        h = std::max(h, best_y + p.top[i]);
+      }
+      placements[index] = Placement{best_x, best_y, best_o, p.shift};
+    }
+    return true;
+  }
+
+ private:
+  const std::vector<Chart>& charts_;
+  const std::vector<int>& order_;
+  int columns_;
+  double r_;
+  int orientations_;
+  bool rectangles_;
+  std::vector<double> horizon_, lo_, hi_;
+  Profile profiles_[4];
+};
+
+}  // namespace
+
+const char* to_string(PackMethod method) {
+  switch (method) {
+    case PackMethod::grid:
+      return "grid";
+    case PackMethod::skyline:
+      return "skyline";
+    case PackMethod::horizon:
+      return "horizon";
+  }
+  return "unknown";
+}
+
+PackMethod parse_pack_method(const std::string& name) {
+  for (PackMethod m : {PackMethod::grid, PackMethod::skyline, PackMethod::horizon})
+    if (name == to_string(m)) return m;
+  throw Error(ErrorCode::invalid_option,
+              "unknown pack method '" + name + "' (expected grid, skyline or horizon)");
+}
+
+PackResult pack(Mesh& mesh, const PackOptions& options) {
+  using OpenMesh::FaceHandle;
+  using OpenMesh::HalfedgeHandle;
+
+  if (options.method == PackMethod::grid) {
+    PackResult result = pack_grid(mesh, options);
+    result.method = PackMethod::grid;
+    return result;
+  }
+  if (options.method != PackMethod::skyline && options.method != PackMethod::horizon)
+    throw Error(ErrorCode::invalid_option, "unknown pack method");
+  if (options.resolution < 1 || options.resolution > kMaxResolution)
+    throw Error(ErrorCode::invalid_option, "pack resolution must be in 1.." +
+                                               std::to_string(kMaxResolution) + " texels, got " +
+                                               std::to_string(options.resolution));
+  if (!(options.padding >= 0.0 && options.padding < options.resolution))
+    throw Error(ErrorCode::invalid_option, "pack padding must be in [0, resolution) texels, got " +
+                                               std::to_string(options.padding));
+  if (options.orientations != 1 && options.orientations != 2 && options.orientations != 4)
+    throw Error(ErrorCode::invalid_option,
+                "pack orientations must be 1, 2 or 4, got " + std::to_string(options.orientations));
+
+  auto region = face_region(mesh);
+  auto uv = halfedge_uv(mesh);
+  const FacesByRegion groups = group_faces_by_region(mesh, region);
+  const int k = groups.regions();
+
+  PackResult result;
+  result.method = options.method;
+  result.charts = static_cast<std::size_t>(k);
+  if (k == 0) return result;
+
+  std::vector<Chart> charts;
+  charts.reserve(static_cast<std::size_t>(k));
+  {
+    std::vector<Vec2> points, hull;
+    for (int c = 0; c < k; ++c)
+      charts.push_back(make_chart(mesh, region, uv, c, groups.faces.data() + groups.start[c],
+                                  groups.start[c + 1] - groups.start[c], points, hull));
+  }
+
+  // Largest first: rectangle area, then longer side, then chart id.
+  std::vector<int> order(static_cast<std::size_t>(k));
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const Chart &x = charts[a], &y = charts[b];
+    const double ax = x.w * x.h, ay = y.w * y.h;
+    if (ax != ay) return ax > ay;
+    const double sx = std::max(x.w, x.h), sy = std::max(y.w, y.h);
+    if (sx != sy) return sx > sy;
+    return a < b;
+  });
+
+  // Scale bounds: the charts' area cannot exceed the square's, and the largest chart's shorter
+  // side must fit between the paddings.
+  // The packers work on texel columns; above kMaxColumns a column spans several texels (the
+  // outlines are rounded out to whole columns, so the padding still holds).
+  const int columns = std::min(options.resolution, kMaxColumns);
+  const double r = 0.5 * options.padding * columns / options.resolution;
+  double total_area = 0.0, widest = 0.0, longest = 0.0;
+  for (const Chart& c : charts) {
+    total_area += c.area;
+    widest = std::max(widest, std::min(c.w, c.h));
+    longest = std::max(longest, std::max(c.w, c.h));
+  }
+  const double free_side = 1.0 - 2.0 * r / columns;
+  double upper = std::numeric_limits<double>::infinity();
+  if (total_area > 0.0) upper = 1.0 / std::sqrt(total_area);
+  if (widest > 0.0) upper = std::min(upper, free_side / widest);
+  if (!std::isfinite(upper)) upper = longest > 0.0 ? free_side / longest : 1.0;
+
+  Packer packer(charts, order, columns, r, options.orientations,
+                options.method == PackMethod::skyline);
+  std::vector<Placement> best, trial;
+  double best_scale = 0.0;
+  auto fits = [&](double scale) {
+    ++result.attempts;
+    if (!packer.run(scale * columns, trial)) return false;
+    best.swap(trial);
+    best_scale = scale;
+    return true;
+  };
+  if (!fits(upper)) {
+    double hi = upper, lo = 0.9 * upper;
+    while (!fits(lo)) {
+      hi = lo;
+      lo *= 0.7;
+      if (result.attempts >= kMaxAttempts / 2)
+        throw Error(ErrorCode::invalid_option,
+                    "pack: " + std::to_string(k) + " charts do not fit a " +
+                        std::to_string(options.resolution) + " x " +
+                        std::to_string(options.resolution) + " texel square with " +
+                        std::to_string(options.padding) +
+                        " texels of padding; lower the padding or raise the resolution");
+    }
+    while (hi > lo * (1.0 + kScaleTolerance) && result.attempts < kMaxAttempts) {
+      const double mid = std::sqrt(lo * hi);
+      if (fits(mid))
+        lo = mid;
+      else
+        hi = mid;
+    }
+  }
+  result.scale = best_scale;
+
+  const double f = best_scale * columns;
+  const double inv = 1.0 / columns;
+  for (const Chart& chart : charts) {
+    const Placement& p = best[chart.id];
+    for (int i = 0; i < chart.n_faces; ++i)
+      for (HalfedgeHandle h : mesh.fh_range(FaceHandle(chart.faces[i]))) {
+        const Vec2 q = to_columns(chart, chart.local(uv[h]), p.orientation, f, r);
+        Vec2 t((p.x + q[0]) * inv, (p.y + q[1] + p.shift) * inv);
+        for (int d = 0; d < 2; ++d) {
+          if (!(t[d] >= -kClampSlack && t[d] <= 1.0 + kClampSlack))
+            throw Error(ErrorCode::internal, "pack: chart " + std::to_string(chart.id) +
+                                                 " has a UV outside the unit square");
+          t[d] = std::clamp(t[d], 0.0, 1.0);
+        }
+        uv[h] = t;
+      }
+  }
+
+  double area = 0.0;
+  for (FaceHandle f_h : mesh.faces()) {
+    const HalfedgeHandle h0 = mesh.halfedge_handle(f_h);
     const HalfedgeHandle h1 = mesh.next_halfedge_handle(h0);
     const HalfedgeHandle h2 = mesh.next_halfedge_handle(h1);
     area += 0.5 * std::abs(cross(uv[h0], uv[h1], uv[h2]));
