@@ -20,6 +20,8 @@ option(DISKIFY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 find_package(OpenMesh REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.71 REQUIRED)
+find_package(TinyGLTF REQUIRED)  # Debian ships tinygltf as a shared library
+find_library(DISKIFY_STB_LIBRARY stb REQUIRED)  # stb_image_write (libstb-dev)
 
 include(cmake/DiskifyWarnings.cmake)
 
@@ -37,6 +39,7 @@ add_library(diskify STATIC
   lib/cut_graph.cpp
   lib/cut.cpp
   lib/metrics.cpp
+  lib/export.cpp
 )
 add_library(diskify::diskify ALIAS diskify)
 target_include_directories(diskify PUBLIC
@@ -44,6 +47,7 @@ target_include_directories(diskify PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_include_directories(diskify PRIVATE ${PROJECT_SOURCE_DIR}/lib)
 target_link_libraries(diskify PUBLIC OpenMeshCore Eigen3::Eigen Boost::headers)
+target_link_libraries(diskify PRIVATE TinyGLTF::TinyGLTF ${DISKIFY_STB_LIBRARY})
 target_compile_definitions(diskify PUBLIC _USE_MATH_DEFINES)
 diskify_set_warnings(diskify)
 set_target_properties(diskify PROPERTIES POSITION_INDEPENDENT_CODE ON)

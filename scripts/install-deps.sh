@@ -6,6 +6,7 @@ packages=(
   build-essential cmake ninja-build clang-format
   libopenmesh-dev libeigen3-dev libboost-graph-dev
   doctest-dev libcli11-dev nlohmann-json3-dev
+  libtinygltf-dev libstb-dev
 )
 missing=()
 for p in "${packages[@]}"; do

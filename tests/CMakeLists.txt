@@ -9,9 +9,10 @@ add_executable(diskify_tests
   test_cut.cpp
   test_parameterize.cpp
   test_pack.cpp
+  test_export.cpp
   test_shared_meshes.cpp
 )
-target_link_libraries(diskify_tests PRIVATE diskify::diskify doctest::doctest)
+target_link_libraries(diskify_tests PRIVATE diskify::diskify doctest::doctest TinyGLTF::TinyGLTF ${DISKIFY_STB_LIBRARY})
 target_include_directories(diskify_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 diskify_set_warnings(diskify_tests)
 target_compile_definitions(diskify_tests PRIVATE
