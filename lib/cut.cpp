@@ -164,7 +164,9 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 CutResult cut_to_disk(Mesh& mesh, const CutOptions& options) {
   CutResult result;
   DualGraph dual;
-  result.segmentation = segment(mesh, options.segment, &dual);
+  SegmentOptions segment_options = options.segment;
+  segment_options.refine = true;  // Theorem 1 needs disks
+  result.segmentation = segment(mesh, segment_options, &dual);
   result.seconds = result.segmentation.seconds;
   auto t0 = std::chrono::steady_clock::now();
   if (options.segment.progress) options.segment.progress("cut_prepare");

@@ -72,16 +72,20 @@ SegmentResult segment(Mesh& mesh, const SegmentOptions& options, DualGraph* dual
   result.voronoi_regions = std::size_t(vr.cells);
 
   clock.start("refine");
-  RefineOptions refine_options;
-  refine_options.samples = options.refine_samples;
-  refine_options.seed = options.seed;
-  const RefineResult rr = refine_to_disks(mesh, dual, labels, refine_options);
-  result.refined_regions = rr.regions;
-  result.refine_splits = rr.splits;
-  result.regions = rr.regions;
+  if (options.refine) {
+    RefineOptions refine_options;
+    refine_options.samples = options.refine_samples;
+    refine_options.seed = options.seed;
+    const RefineResult rr = refine_to_disks(mesh, dual, labels, refine_options);
+    result.refined_regions = rr.regions;
+    result.refine_splits = rr.splits;
+  } else {
+    result.refined_regions = std::size_t(compact_labels(labels));
+  }
+  result.regions = result.refined_regions;
 
   clock.start("merge");
-  if (options.merge) {
+  if (options.merge && options.refine) {
     MergeOptions merge_options;
     merge_options.score =
         options.metric == Metric::geodesic ? MergeScore::perimeter_area : MergeScore::sharpness;

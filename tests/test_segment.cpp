@@ -199,3 +199,15 @@ TEST_CASE("merge: sharpness is scale independent") {
   for (auto v : flat.mesh.vertices())
     if (!flat.mesh.is_boundary(v)) CHECK(sf[v.idx()] == doctest::Approx(0.0));
 }
+
+TEST_CASE("segment: refine = false keeps the plain Voronoi cells (a baseline)") {
+  RepairResult r = repair(fixtures::torus(40, 16));
+  SegmentOptions o;
+  o.samples = 2;
+  o.refine = false;
+  const SegmentResult s = segment(r.mesh, o);
+  CHECK(s.regions == 2);
+  CHECK(s.merges == 0);
+  // Two Voronoi cells cannot both be disks on a torus (two disks glue to a sphere).
+  CHECK_FALSE(non_disk_regions(r.mesh, checks::labels(r.mesh), 2).empty());
+}

@@ -23,6 +23,8 @@ struct SegmentOptions {
                                      ///< N(g) = 2(g + 1) per component (appendix D.2)
   int refine_samples = 5;            ///< k of Algorithm 1 (>= 2)
   double threshold = -1.0;           ///< merge threshold eps; < 0 = the score's default
+  bool refine = true;                ///< run Algorithm 1; false leaves the plain Voronoi cells,
+                                     ///< which need not be disks (a baseline: merge is skipped)
   bool merge = true;                 ///< run Algorithm 2
   double small_chart = 0.05;         ///< see MergeOptions::small_chart; 0 = paper's merge only
   std::uint64_t seed = 0;            ///< same seed + same mesh => same regions
