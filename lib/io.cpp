@@ -212,7 +212,48 @@ void validate_soup(const std::string& path, const Soup& soup) {
 // OBJ
 // ------------------------------------------------------------------------------------------
 
-Soup read_obj(const std::string& path, const std::string& data) {
+/// The vt part of an OBJ face corner at p (just after the vertex index): "/vt", "/vt/vn",
+/// "//vn" or nothing. Returns the 0-based vt index, or -1 when the corner has none; `n_uv` is the
+/// number of `vt` lines so far (for relative indices). Leaves p after the vt index.
+template <class Where>
+int parse_corner_uv(const std::string& path, const char*& p, const char* end, int line,
+                    std::size_t n_uv, const Where& where) {
+  if (p >= end || *p != '/') return -1;
+  ++p;
+  if (p >= end || *p == '/' || is_space(*p) || *p == '#') return -1;  // "v//vn" or "v/"
+  long long value = 0;
+  if (!parse_int(p, end, value))
+    fail(ErrorCode::parse, path,
+         "line " + std::to_string(line) + ": malformed texture index in face corner " +
+             quote_token(p, end));
+  long long index;
+  if (value > 0) {
+    index = value - 1;  // checked against the final vt count at the end
+  } else if (value < 0) {
+    index = static_cast<long long>(n_uv) + value;  // relative: -1 is the last vt so far
+    if (index < 0)
+      fail(ErrorCode::invalid_input, path,
+           where() + " has relative texture index " + std::to_string(value) + " but only " +
+               std::to_string(n_uv) + " 'vt' lines precede it");
+  } else {
+    fail(ErrorCode::invalid_input, path, where() + " has texture index 0 (OBJ counts from 1)");
+  }
+  if (index > std::numeric_limits<int>::max())
+    fail(ErrorCode::invalid_input, path, where() + " has a texture index out of range");
+  return static_cast<int>(index);
+}
+
+/// What read_obj captures besides the soup when read_uv_obj asks for it.
+struct ObjTexcoords {
+  std::vector<Vec2> uvs;       ///< `vt` lines in file order (u, v; v = 0 when absent)
+  std::vector<int> corner_uv;  ///< per entry of soup.face_indices: 0-based vt index, -1 if none
+  std::vector<int> uv_line;    ///< per corner_uv entry, its line (for the final range check)
+};
+
+/// The OBJ parser of read_soup and read_uv_obj. With `tex` null, `vt` lines and the "/vt/vn"
+/// part of face corners are skipped unread, exactly as read_soup always did; with `tex`, they are
+/// parsed and validated (malformed values, index 0, out-of-range and relative indices).
+Soup read_obj(const std::string& path, const std::string& data, ObjTexcoords* tex = nullptr) {
   Soup soup;
   std::vector<int> face_line;  // line of each face, for error messages
   std::vector<int> corners;
@@ -255,6 +296,26 @@ Soup read_obj(const std::string& path, const std::string& data) {
       if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2]))
         fail(ErrorCode::invalid_input, path, non_finite_message(soup.points.size(), line));
       soup.points.emplace_back(xyz[0], xyz[1], xyz[2]);
+    } else if (tex && kwlen == 2 && kw[0] == 'v' && kw[1] == 't') {
+      // vt u [v [w]]: non-finite values are kept (the evaluator reports them as a failure).
+      double uv[2] = {0.0, 0.0};
+      int count = 0;
+      for (;;) {
+        p = skip_blanks(p, e);
+        if (p == e || *p == '#') break;
+        double c = 0.0;
+        if (count == 3 || !parse_double(p, e, c))
+          fail(ErrorCode::parse, path,
+               "line " + std::to_string(line) +
+                   ": malformed texture coordinate (expected 'vt u [v [w]]', got " +
+                   quote_token(p, e) + ")");
+        if (count < 2) uv[count] = c;
+        ++count;
+      }
+      if (count == 0)
+        fail(ErrorCode::parse, path,
+             "line " + std::to_string(line) + ": texture coordinate without values");
+      tex->uvs.emplace_back(uv[0], uv[1]);
     } else if ((kwlen == 1 && kw[0] == 'f') || (kwlen == 2 && kw[0] == 'f' && kw[1] == 'o')) {
       corners.clear();
       const long long n_so_far = static_cast<long long>(soup.points.size());
@@ -265,10 +326,14 @@ Soup read_obj(const std::string& path, const std::string& data) {
         if (!parse_int(p, e, value))
           fail(ErrorCode::parse, path,
                "line " + std::to_string(line) + ": malformed face corner " + quote_token(p, e));
-        while (p < e && !is_space(*p)) ++p;  // skip "/vt/vn"
         auto where = [&]() {
           return "face " + std::to_string(soup.n_faces()) + " (line " + std::to_string(line) + ")";
         };
+        if (tex) {
+          tex->corner_uv.push_back(parse_corner_uv(path, p, e, line, tex->uvs.size(), where));
+          tex->uv_line.push_back(line);
+        }
+        while (p < e && !is_space(*p)) ++p;  // skip "/vt/vn" (or what parse_corner_uv left)
         long long index;
         if (value > 0) {
           index = value - 1;  // checked against the final vertex count below
@@ -288,7 +353,8 @@ Soup read_obj(const std::string& path, const std::string& data) {
       soup.add_face(corners);
       face_line.push_back(line);
     }
-    // Everything else (vt, vn, vp, g, o, s, usemtl, mtllib, l, p, ...) is irrelevant here.
+    // Everything else (vn, vp, g, o, s, usemtl, mtllib, l, p, ...; vt unless `tex`) is
+    // irrelevant here.
   }
   const long long n = static_cast<long long>(soup.n_vertices());
   for (std::size_t f = 0; f < soup.n_faces(); ++f)
@@ -298,6 +364,15 @@ Soup read_obj(const std::string& path, const std::string& data) {
              "face " + std::to_string(f) + " (line " + std::to_string(face_line[f]) +
                  ") references vertex " + std::to_string(soup.face(f)[k] + 1) +
                  " but the file has only " + std::to_string(n) + " vertices");
+  if (tex) {
+    const long long n_uv = static_cast<long long>(tex->uvs.size());
+    for (std::size_t c = 0; c < tex->corner_uv.size(); ++c)
+      if (tex->corner_uv[c] >= n_uv)
+        fail(ErrorCode::invalid_input, path,
+             "line " + std::to_string(tex->uv_line[c]) + ": a face references texture coordinate " +
+                 std::to_string(tex->corner_uv[c] + 1) + " but the file has only " +
+                 std::to_string(n_uv) + " 'vt' lines");
+  }
   return soup;
 }
 
@@ -969,6 +1044,30 @@ Soup read_soup(const std::string& path) {
     soup = read_stl(path, data);
   validate_soup(path, soup);
   return soup;
+}
+
+UvMesh read_uv_obj(const std::string& path) {
+  const std::string ext = lower(fs::path(path).extension().string());
+  if (ext != ".obj")
+    fail(ErrorCode::io, path,
+         "unsupported format '" + fs::path(path).extension().string() +
+             "' for a UV mesh (expected .obj)");
+  const std::string data = read_file(path);
+  ObjTexcoords tex;
+  Soup soup = read_obj(path, data, &tex);
+  UvMesh out;
+  out.points = std::move(soup.points);
+  out.uvs = std::move(tex.uvs);
+  for (std::size_t f = 0; f < soup.n_faces(); ++f) {
+    const int* v = soup.face(f);
+    const int* t = tex.corner_uv.data() + soup.face_offsets[f];
+    for (int i = 1; i + 1 < soup.degree(f); ++i) {  // fan (v0, vi, vi+1), as everywhere else
+      out.triangles.push_back({v[0], v[i], v[i + 1]});
+      out.uv_triangles.push_back({t[0], t[i], t[i + 1]});
+      out.region.push_back(-1);
+    }
+  }
+  return out;
 }
 
 void write_file_atomically(const std::string& path,

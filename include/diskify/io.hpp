@@ -47,14 +47,26 @@ void write_file_atomically(const std::string& path,
 
 /// What Diskify's OBJ holds: the input's vertices, one UV per distinct (mesh vertex, UV) pair, and
 /// the output triangles (input faces in input order, polygons as fan triangles) with their
-/// input vertex and UV indices. Metrics and writers share it.
+/// input vertex and UV indices. Metrics and writers share it; read_uv_obj reads any OBJ into it.
 struct UvMesh {
   std::vector<Vec3> points;                      ///< the input's vertices
   std::vector<Vec2> uvs;                         ///< `vt` values, in order of first use
   std::vector<std::array<int, 3>> triangles;     ///< input vertex indices, fan order
-  std::vector<std::array<int, 3>> uv_triangles;  ///< indices into uvs, same corners
-  std::vector<int> region;                       ///< face_region per triangle, -1 if skipped
+  std::vector<std::array<int, 3>> uv_triangles;  ///< indices into uvs, same corners; -1 = a
+                                                 ///< corner without a `vt` (read_uv_obj only)
+  std::vector<int> region;  ///< face_region per triangle, -1 if skipped or unknown (read)
 };
+
+/// Reads any OBJ with texture coordinates (Diskify's or another program's) through the same
+/// parser as read_soup: `v` and `vt` in file order (uvs keeps the file's `vt` numbering; `vt u`
+/// without v reads v = 0), faces in file order, polygons as their fan triangles (v0, vi, vi+1)
+/// with the matching `vt` corners; negative (relative) `v` and `vt` indices are resolved. A face
+/// corner without a `vt` index ("f 1 2 3", "f 1//1 ...") gets uv index -1; non-finite `vt`
+/// values are kept (metrics reports both as failures). Faces with fewer than 3 corners give no
+/// triangle; a file without faces gives an empty UvMesh. region is -1 everywhere. Throws
+/// diskify::Error naming the file and the line for a missing or unreadable file, a malformed `v`,
+/// `vt` or face, a non-finite vertex coordinate, index 0 or an out-of-range index.
+UvMesh read_uv_obj(const std::string& path);
 
 /// Builds the UvMesh of a result (see write_uv_obj for how corners are mapped). Skipped input
 /// faces get every corner on one extra UV (0, 0), appended last when needed.
