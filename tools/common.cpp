@@ -116,7 +116,9 @@ int tool_main(CLI::App& app, int argc, char** argv, const char* tool,
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // app.exit prints the help or the message; CLI11's own codes (100+) become the documented
+    // usage-error status 2 (--help and --version stay 0).
+    return app.exit(e) == 0 ? 0 : 2;
   }
   try {
     return run();
