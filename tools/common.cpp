@@ -187,6 +187,37 @@ nlohmann::json repair_json(const diskify::RepairReport& r) {
           {"components", r.components}};
 }
 
+nlohmann::json metrics_json(const diskify::Metrics& m) {
+  auto number = [](double x) -> nlohmann::json {
+    if (std::isnan(x)) return nullptr;
+    if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+    return x;
+  };
+  return {{"failed", m.failed},
+          {"failure", diskify::to_string(m.failure)},
+          {"failure_reason", m.failure_reason},
+          {"remeshed", m.remeshed},
+          {"remeshed_reason", m.remeshed_reason},
+          {"vertices", m.vertices},
+          {"uvs", m.uvs},
+          {"triangles", m.triangles},
+          {"charts", m.charts},
+          {"disk_charts", m.disk_charts},
+          {"degenerate_faces", m.degenerate_faces},
+          {"zero_uv_faces", m.zero_uv_faces},
+          {"flipped_faces", m.flipped_faces},
+          {"area_discrepancy", number(m.area_discrepancy)},
+          {"angle_discrepancy", number(m.angle_discrepancy)},
+          {"flipped", number(m.flipped)},
+          {"max_area_distortion", number(m.max_area_distortion)},
+          {"max_angle_distortion", number(m.max_angle_distortion)},
+          {"symmetric_dirichlet", number(m.symmetric_dirichlet)},
+          {"cut_length", number(m.cut_length)},
+          {"overlap", number(m.overlap)},
+          {"utilization", number(m.utilization)},
+          {"bbox_utilization", number(m.bbox_utilization)}};
+}
+
 nlohmann::json seconds_json(const Seconds& s) {
   nlohmann::json j = nlohmann::json::object();
   for (auto& [name, t] : s) j[name] = t;

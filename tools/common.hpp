@@ -13,6 +13,7 @@
 
 #include "diskify/cut.hpp"
 #include "diskify/io.hpp"
+#include "diskify/metrics.hpp"
 #include "diskify/pack.hpp"
 #include "diskify/parameterize.hpp"
 #include "diskify/repair.hpp"
@@ -100,6 +101,11 @@ double normalized_seam_length(diskify::Mesh& mesh);
 nlohmann::json region_statistics(diskify::Mesh& mesh, std::size_t regions);
 
 nlohmann::json repair_json(const diskify::RepairReport& r);
+
+/// The metrics as JSON: every field of diskify::Metrics under its own name, "failure" as its
+/// to_string. Finite numbers as numbers, +inf as the string "inf" (JSON has no infinity), values
+/// not computed (NaN: a failed mesh, or overlap resolution 0) as null.
+nlohmann::json metrics_json(const diskify::Metrics& m);
 nlohmann::json seconds_json(const Seconds& s);
 
 /// `path` without its extension (".obj"), keeping folders.
