@@ -8,6 +8,7 @@ add_executable(diskify_tests
   test_segment.cpp
   test_cut.cpp
   test_parameterize.cpp
+  test_methods.cpp
   test_metrics.cpp
   test_pack.cpp
   test_export.cpp

@@ -1,23 +1,97 @@
 #pragma once
 /// \file parameterize.hpp
-/// Per-chart UV parameterization of disk regions (paper section 4.3).
+/// Per-chart UV parameterization of disk regions (paper section 4.3): Tutte, mean-value
+/// coordinates, harmonic (cotangent), LSCM and ARAP.
 
 #include <cstddef>
-#include <vector>
+#include <string>
 
 #include "diskify/mesh.hpp"
 
 namespace diskify {
 
+enum class ParamMethod {
+  tutte,     ///< uniform weights, fixed convex boundary: bijective
+  mvc,       ///< Floater's mean-value weights, fixed convex boundary: bijective
+  harmonic,  ///< cotangent weights, fixed boundary: can flip on obtuse meshes
+  lscm,      ///< least-squares conformal maps, free boundary, two pinned vertices: can flip
+  arap       ///< as-rigid-as-possible (local/global) from an MVC start; steps never add flips
+};
+
+enum class BoundaryShape {
+  circle,  ///< unit circle by arc length (strictly convex: no collapsed triangles)
+  square   ///< perimeter of [0,1]^2 by arc length; triangles with all corners on one side collapse
+};
+
+/// "tutte", "mvc", "harmonic", "lscm", "arap".
+const char* to_string(ParamMethod method);
+/// Inverse of to_string(ParamMethod); throws diskify::Error(invalid_option) naming the value.
+ParamMethod parse_param_method(const std::string& name);
+/// "circle", "square".
+const char* to_string(BoundaryShape shape);
+/// Inverse of to_string(BoundaryShape); throws diskify::Error(invalid_option) naming the value.
+BoundaryShape parse_boundary_shape(const std::string& name);
+
 struct ParameterizeOptions {
-  // (issue "Parameterization and packing" adds methods and boundary shapes here)
+  ParamMethod method = ParamMethod::tutte;         ///< per-chart method
+  BoundaryShape boundary = BoundaryShape::circle;  ///< fixed boundary of tutte, mvc, harmonic
+                                                   ///< (lscm and arap have free boundaries)
+  int arap_iterations = 10;       ///< maximum local/global iterations per chart (>= 0)
+  double arap_tolerance = 0.0;    ///< stop once the relative ARAP energy decrease of an iteration
+                                  ///< is below this (>= 0); 0 = always run arap_iterations
+  bool harmonic_fallback = true;  ///< harmonic: redo a chart that has flipped triangles with mvc
 };
 
 struct ParameterizeResult {
   std::size_t charts = 0;
   std::size_t flipped_triangles = 0;     ///< UV triangles with negative signed area
   std::size_t degenerate_triangles = 0;  ///< UV triangles with |signed area| <= 1e-14 * chart area
+  /// Charts whose requested method was replaced: harmonic charts with flips redone with mvc
+  /// (harmonic_fallback), and charts redone with Tutte because a solve failed or gave
+  /// non-finite values. fallbacks == fallbacks_to_mvc + fallbacks_to_tutte.
+  std::size_t fallbacks = 0;
+  std::size_t fallbacks_to_mvc = 0;    ///< harmonic charts with flips, redone with mvc
+  std::size_t fallbacks_to_tutte = 0;  ///< failed solves (or a failed mvc redo), redone with Tutte
+  std::size_t harmonic_flips_replaced = 0;  ///< flipped triangles of the harmonic maps replaced
+  std::size_t arap_iterations = 0;          ///< local/global iterations run, over all charts
+  std::size_t arap_step_halvings =
+      0;  ///< ARAP global steps halved because they inverted a triangle
+  std::size_t arap_rejected_steps = 0;  ///< ARAP steps abandoned after 10 halvings (chart stops)
 };
+
+/// Parameterizes every region of face_region(mesh) on its own with options.method and writes
+/// chart-local UVs into halfedge_uv(mesh) for every corner (all corners of a vertex inside one
+/// chart get the same UV). Every region must be a disk (one boundary loop); otherwise throws
+/// diskify::Error(topology). Throws Error(invalid_option) for arap_iterations < 0 or a negative
+/// or non-finite arap_tolerance. Never writes NaN or infinite coordinates.
+///
+/// Chart scale: tutte, mvc and harmonic charts lie in the unit disk (circle) or [0,1]^2
+/// (square); lscm and arap charts are in the mesh's units (lscm pins two boundary vertices at
+/// their 3D distance; arap starts from the mvc map scaled to the chart's 3D area).
+///
+/// Per method (boundary vertices by arc length, as parameterize_tutte):
+/// - tutte: uniform Laplacian, sparse Cholesky. Square boundary: the corners are the boundary
+///   vertices closest to the arc-length quarters; triangles with all corners on one side get
+///   zero area and are counted as degenerate.
+/// - mvc: w_ij = (tan(a/2) + tan(b/2)) / |x_i - x_j| (Floater 2003), sparse LU. Degenerate
+///   input: edge lengths are floored at 1e-12 x the chart's mean edge length and tan(a/2) is
+///   clamped to [1e-12, 1e12], so every weight is positive and finite.
+/// - harmonic: w_ij = (cot g + cot d) / 2; cotangents use the triangle's doubled area floored
+///   at 1e-12 x its longest edge squared (a zero-area triangle gets finite, huge weights on its
+///   short side). Weights can be negative: flips are counted, and with harmonic_fallback a chart
+///   with flips is redone with mvc.
+/// - lscm: conformal energy (Levy et al. 2002) in each triangle's isometric 2D frame, normal
+///   equations with sparse LDLT; pins the boundary vertex farthest from the first boundary
+///   vertex at (0, 0) and the one farthest from it at (d, 0). Triangle areas are floored as for
+///   harmonic. Flips are counted, not repaired.
+/// - arap: local/global (Liu et al. 2008) from the mvc map with a circle boundary, cotangent
+///   Laplacian factored once per chart (one vertex pinned); a global step that makes a
+///   positive triangle non-positive is halved toward the previous UVs (up to 10 times, else the
+///   chart stops at its previous UVs), so arap adds no flips to its bijective start.
+/// Any failed solve or non-finite result redoes the chart with Tutte (circle for lscm and arap,
+/// else options.boundary) and is counted in fallbacks. If Tutte itself fails (non-finite input
+/// coordinates) throws diskify::Error(solver).
+ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options = {});
 
 /// Tutte's embedding (uniform weights) of every region of face_region(mesh): the region's
 /// boundary loop goes onto the unit circle by arc length (zero-length boundary edges get a
@@ -25,6 +99,8 @@ struct ParameterizeResult {
 /// Laplace equation (Eigen sparse Cholesky). Writes chart-local UVs (inside the unit disk)
 /// into halfedge_uv(mesh) for every corner. Every region must be a disk (one boundary loop);
 /// otherwise throws diskify::Error(topology). Never writes NaN.
+/// Same as parameterize() with method tutte (options.method is ignored; options.boundary is
+/// used).
 ParameterizeResult parameterize_tutte(Mesh& mesh, const ParameterizeOptions& options = {});
 
 }  // namespace diskify
