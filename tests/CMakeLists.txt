@@ -13,6 +13,7 @@ add_executable(diskify_tests
   test_pack.cpp
   test_export.cpp
   test_shared_meshes.cpp
+  test_batch.cpp
 )
 target_link_libraries(diskify_tests PRIVATE diskify::diskify doctest::doctest TinyGLTF::TinyGLTF ${DISKIFY_STB_LIBRARY})
 target_include_directories(diskify_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -20,8 +21,10 @@ diskify_set_warnings(diskify_tests)
 target_compile_definitions(diskify_tests PRIVATE
   DISKIFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DISKIFY_SEGMENT_TOOL="$<TARGET_FILE:diskify-segment>"
-  DISKIFY_CUT_TOOL="$<TARGET_FILE:diskify-cut>")
-add_dependencies(diskify_tests diskify-segment diskify-cut)
+  DISKIFY_CUT_TOOL="$<TARGET_FILE:diskify-cut>"
+  DISKIFY_EVAL_TOOL="$<TARGET_FILE:diskify-eval>"
+  DISKIFY_BATCH_TOOL="$<TARGET_FILE:diskify-batch>")
+add_dependencies(diskify_tests diskify-segment diskify-cut diskify-eval diskify-batch)
 
 # One CTest test per doctest TEST_CASE.
 include(${doctest_DIR}/doctest.cmake)

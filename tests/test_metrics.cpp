@@ -692,7 +692,7 @@ TEST_CASE("metrics: Diskify's own output on the bundled mesh") {
 
   // diskify-eval (built next to diskify-segment) on the same files: exit 0 and JSON, also for
   // a missing UV mesh (a benchmark failure); exit 1 for an unreadable input.
-  const std::string eval = (fs::path(DISKIFY_SEGMENT_TOOL).parent_path() / "diskify-eval").string();
+  const std::string eval = DISKIFY_EVAL_TOOL;
   REQUIRE(fs::exists(eval));
   const std::string json = dir.file("spot.json");
   CHECK(run(eval + " '" + input + "' '" + out + "' -q --json '" + json + "'") == 0);

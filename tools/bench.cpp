@@ -113,6 +113,13 @@ int main(int argc, char** argv) {
   app.add_option("--weight", weight, "cut pipeline: boundary weight, length or sharpness")
       ->check(CLI::IsMember({"length", "sharpness"}))
       ->capture_default_str();
+  std::string param = "tutte", pack = "horizon";
+  app.add_option("--param", param, "unwrapping: tutte, mvc, harmonic, lscm or arap")
+      ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap"}))
+      ->capture_default_str();
+  app.add_option("--pack", pack, "packing: horizon, skyline or grid")
+      ->check(CLI::IsMember({"horizon", "skyline", "grid"}))
+      ->capture_default_str();
   app.add_option("--write-dir", write_dir,
                  "also write each result OBJ into this folder and time the 'write' stage");
   app.add_option("--metric", metric, "geodesic or isophotic")
@@ -142,6 +149,9 @@ int main(int argc, char** argv) {
   }
 
   try {
+    tools::AtlasOptions atlas;
+    atlas.parameterize.method = diskify::parse_param_method(param);
+    atlas.pack.method = diskify::parse_pack_method(pack);
     diskify::CutOptions co;
     co.graph.weight = diskify::parse_boundary_weight(weight);
     const tools::Pipeline mode =
@@ -159,7 +169,7 @@ int main(int argc, char** argv) {
 
     std::ostringstream csv;
     csv << "mesh,subdivide,input_faces,triangles,samples,voronoi_regions,refined_regions,"
-           "regions,seam_length,cut_length,charts";
+           "regions,seam_length,cut_length,charts,utilization,flipped,degenerate";
     for (const char* s : kStages) csv << "," << s;
     csv << ",total,status\n";
     std::size_t ok = 0;
@@ -178,7 +188,7 @@ int main(int argc, char** argv) {
               run.soup = diskify::read_soup(file);
             }
             for (int l = 0; l < level; ++l) run.soup = subdivide(run.soup);
-            tools::run_stages(run, mode, co, !no_uv, {});
+            tools::run_stages(run, mode, co, atlas, !no_uv, {});
             if (!write_dir.empty() && !no_uv) {
               tools::Stopwatch w(run.seconds, "write");
               diskify::write_uv_obj((fs::path(write_dir) / fs::path(file).filename()).string() +
@@ -213,7 +223,9 @@ int main(int argc, char** argv) {
         csv << fs::path(file).filename().string() << "," << level << "," << last.soup.n_faces()
             << "," << last.repaired.mesh.n_faces() << "," << s.initial_samples << ","
             << s.voronoi_regions << "," << s.refined_regions << "," << s.regions << "," << seam
-            << "," << cut_length << "," << charts;
+            << "," << cut_length << "," << charts << "," << last.packing.utilization << ","
+            << last.parameterization.flipped_triangles << ","
+            << last.parameterization.degenerate_triangles;
         double total = 0.0;
         for (const char* st : kStages) {
           const double m = median(times[st]);

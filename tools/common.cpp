@@ -19,7 +19,8 @@ void Stopwatch::stop() {
   out_.emplace_back(name_, std::chrono::duration<double>(end - begin_).count());
 }
 
-void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options, bool unwrap,
+void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options,
+                const AtlasOptions& atlas, bool unwrap,
                 const std::function<void(const std::string&)>& progress) {
   auto stage = [&](const char* name) {
     if (progress) progress(name);
@@ -43,16 +44,25 @@ void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options,
   {
     stage("parameterize");
     Stopwatch w(run.seconds, "parameterize");
-    run.parameterization = diskify::parameterize_tutte(run.repaired.mesh);
+    run.parameterization = diskify::parameterize(run.repaired.mesh, atlas.parameterize);
   }
   {
     stage("pack");
     Stopwatch w(run.seconds, "pack");
-    run.packing = diskify::pack_grid(run.repaired.mesh);
+    try {
+      run.packing = diskify::pack(run.repaired.mesh, atlas.pack);
+    } catch (const diskify::Error& e) {
+      if (e.code() != diskify::ErrorCode::invalid_option ||
+          atlas.pack.method == diskify::PackMethod::grid)
+        throw;
+      run.pack_fallback = e.what();  // e.g. too many charts for the padding: never fail on it
+      run.packing = diskify::pack_grid(run.repaired.mesh, atlas.pack);
+    }
   }
 }
 
 Run run_pipeline(const std::string& input, Pipeline pipeline, const diskify::CutOptions& options,
+                 const AtlasOptions& atlas,
                  const std::function<void(const std::string&)>& progress) {
   Run run;
   run.input = input;
@@ -61,13 +71,17 @@ Run run_pipeline(const std::string& input, Pipeline pipeline, const diskify::Cut
     Stopwatch w(run.seconds, "read");
     run.soup = diskify::read_soup(input);
   }
-  run_stages(run, pipeline, options, true, progress);
+  run_stages(run, pipeline, options, atlas, true, progress);
   return run;
 }
 
 void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default_output) {
   app.add_option("INPUT", a.input, "input mesh (.obj .off .ply .stl)")->required();
-  app.add_option("-o,--output", a.output, "output OBJ (default: " + default_output + ")");
+  app.add_option("-o,--output", a.output,
+                 "output mesh; the extension picks the format: .obj (the input's v/f plus vt), "
+                 ".gltf / .glb (glTF 2.0, vertices split at seams, TEXCOORD_0, _CHART_ID) or .ply "
+                 "(per-vertex s/t and a chart id per face); default: " +
+                     default_output);
   app.add_option("--metric", a.metric,
                  "distance on the dual graph: geodesic (eq. 5; merge by perimeter/area) or "
                  "isophotic (eq. 6; merge by sharpness)")
@@ -93,6 +107,80 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
       ->capture_default_str();
   app.add_flag("-q,--quiet", a.quiet, "print nothing but errors");
   app.add_option("--report", a.report, "JSON report path (default: next to the output, .json)");
+  app.add_option("--param", a.param,
+                 "unwrapping per disk: tutte, mvc (mean value), harmonic (cotangent; a chart it "
+                 "flips is redone with mvc), lscm (free boundary), arap (from mvc, flip-safe)")
+      ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap"}))
+      ->capture_default_str();
+  app.add_option("--boundary", a.boundary,
+                 "fixed boundary of tutte/mvc/harmonic: circle, or square (triangles with all "
+                 "corners on one side collapse)")
+      ->check(CLI::IsMember({"circle", "square"}))
+      ->capture_default_str();
+  app.add_option("--pack", a.pack,
+                 "chart placement: horizon (outline packing, one texel density), skyline "
+                 "(rectangles, one texel density) or grid (the paper's)")
+      ->check(CLI::IsMember({"horizon", "skyline", "grid"}))
+      ->capture_default_str();
+  app.add_option("--resolution", a.resolution, "texture side in pixels that --padding refers to")
+      ->check(CLI::Range(1, 32768))
+      ->capture_default_str();
+  app.add_option("--padding", a.padding, "gap between charts in pixels at --resolution")
+      ->check(CLI::Range(0.0, 1024.0))
+      ->capture_default_str();
+  app.add_option("--layout", a.layout, "also draw the UV layout to FILE.svg or FILE.png");
+}
+
+AtlasOptions atlas_options(const CommonArgs& a) {
+  AtlasOptions o;
+  o.parameterize.method = diskify::parse_param_method(a.param);
+  o.parameterize.boundary = diskify::parse_boundary_shape(a.boundary);
+  o.pack.method = diskify::parse_pack_method(a.pack);
+  o.pack.resolution = a.resolution;
+  o.pack.padding = a.padding;
+  return o;
+}
+
+void ensure_parent_folder(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  if (ec)
+    throw diskify::Error(diskify::ErrorCode::io, path + ": cannot create the folder '" +
+                                                     parent.string() + "' (" + ec.message() + ")");
+}
+
+diskify::UvMesh write_outputs(Run& run, const CommonArgs& a, const std::string& output) {
+  ensure_parent_folder(output);
+  if (!a.report.empty()) ensure_parent_folder(a.report);
+  if (!a.layout.empty()) ensure_parent_folder(a.layout);
+  diskify::UvMesh uv =
+      diskify::make_uv_mesh(run.soup, run.repaired.mesh, run.repaired.first_triangle);
+  diskify::write_result(output, uv);
+  if (!a.layout.empty()) diskify::write_uv_layout(a.layout, uv);
+  return uv;
+}
+
+nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
+  const auto& p = run.parameterization;
+  nlohmann::json j;
+  j["parameterization"] = {{"method", a.param},
+                           {"boundary", a.boundary},
+                           {"charts", p.charts},
+                           {"flipped_triangles", p.flipped_triangles},
+                           {"degenerate_triangles", p.degenerate_triangles},
+                           {"fallbacks", p.fallbacks},
+                           {"fallbacks_to_mvc", p.fallbacks_to_mvc},
+                           {"fallbacks_to_tutte", p.fallbacks_to_tutte}};
+  j["packing"] = {{"method", diskify::to_string(run.packing.method)},
+                  {"requested", a.pack},
+                  {"resolution", a.resolution},
+                  {"padding", a.padding},
+                  {"utilization", run.packing.utilization},
+                  {"texel_scale", run.packing.scale},
+                  {"grid_side", run.packing.grid_side},
+                  {"fallback", run.pack_fallback}};
+  return j;
 }
 
 diskify::SegmentOptions segment_options(const CommonArgs& a) {

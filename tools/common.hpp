@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "diskify/cut.hpp"
+#include "diskify/export.hpp"
 #include "diskify/io.hpp"
 #include "diskify/metrics.hpp"
 #include "diskify/pack.hpp"
@@ -51,17 +52,28 @@ struct Run {
   diskify::CutResult cut;               ///< Pipeline::cut only
   diskify::ParameterizeResult parameterization;
   diskify::PackResult packing;
+  std::string pack_fallback;  ///< why the grid was used instead of the requested packer
   /// read, repair, dual_graph, voronoi, refine, merge, [cut_graph, cut,] parameterize, pack
   Seconds seconds;
 };
 
+/// How the disks are unwrapped and packed.
+struct AtlasOptions {
+  diskify::ParameterizeOptions parameterize;
+  diskify::PackOptions pack;
+};
+
 /// The stages after `read`, on run.soup (already set): repair, then the pipeline's stages, then
-/// (if `unwrap`) Tutte per disk and grid packing. `progress` gets each stage name as it starts.
-void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options, bool unwrap,
+/// (if `unwrap`) the parameterization of every disk and the packing. If the packer cannot fit
+/// the charts at the requested padding and resolution, the grid packing is used and
+/// run.pack_fallback says why.
+void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options,
+                const AtlasOptions& atlas, bool unwrap,
                 const std::function<void(const std::string&)>& progress);
 
 /// read, then run_stages.
 Run run_pipeline(const std::string& input, Pipeline pipeline, const diskify::CutOptions& options,
+                 const AtlasOptions& atlas,
                  const std::function<void(const std::string&)>& progress);
 
 /// Options that diskify-segment and diskify-cut share: input, outputs, the segmentation.
@@ -75,10 +87,27 @@ struct CommonArgs {
   bool no_merge = false;
   std::uint64_t seed = 0;
   bool quiet = false;
+  std::string param = "tutte", boundary = "circle", pack = "horizon", layout;
+  int resolution = diskify::PackOptions{}.resolution;
+  double padding = diskify::PackOptions{}.padding;
 };
 
 /// Declares the shared options on `app`; `default_output` describes the -o default.
 void add_common_options(CLI::App& app, CommonArgs& args, const std::string& default_output);
+
+/// The unwrapping and packing options the shared arguments ask for.
+AtlasOptions atlas_options(const CommonArgs& args);
+
+/// Writes the result's files common to the tools: the mesh (format by the extension of
+/// args.output: .obj .gltf .glb .ply) and, if asked, the UV layout picture, creating missing
+/// folders for the outputs. Returns the UvMesh.
+diskify::UvMesh write_outputs(Run& run, const CommonArgs& args, const std::string& output);
+
+/// Creates the folder `path` goes into, if missing; throws Error(io) if it cannot.
+void ensure_parent_folder(const std::string& path);
+
+/// Report fields on the unwrapping and the packing.
+nlohmann::json atlas_json(const Run& run, const CommonArgs& args);
 
 /// The segmentation options the shared arguments ask for; throws Error(invalid_option) naming
 /// the option for a bad value.

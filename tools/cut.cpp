@@ -28,12 +28,13 @@ int run(const tools::CommonArgs& a, const CutArgs& cut_args) {
   auto progress = [&](const std::string& stage) {
     if (!a.quiet) std::fprintf(stderr, "[diskify-cut] %s...\n", stage.c_str());
   };
-  tools::Run run = tools::run_pipeline(a.input, tools::Pipeline::cut, o, progress);
+  tools::Run run =
+      tools::run_pipeline(a.input, tools::Pipeline::cut, o, tools::atlas_options(a), progress);
   diskify::Mesh& mesh = run.repaired.mesh;
   {
     progress("write");
     tools::Stopwatch w(run.seconds, "write");
-    diskify::write_uv_obj(output, run.soup, mesh, run.repaired.first_triangle);
+    tools::write_outputs(run, a, output);
     diskify::write_cut_polylines(polylines, run.soup, mesh);
   }
   const auto& c = run.cut;
@@ -65,13 +66,7 @@ int run(const tools::CommonArgs& a, const CutArgs& cut_args) {
               {"cut_length", c.graph.cut_length},
               {"cut_length_normalized", c.graph.cut_length / sqrt_area},
               {"disks", c.components}};
-  j["parameterization"] = {{"method", "tutte"},
-                           {"boundary", "circle"},
-                           {"flipped_triangles", run.parameterization.flipped_triangles},
-                           {"degenerate_triangles", run.parameterization.degenerate_triangles}};
-  j["packing"] = {{"method", "grid"},
-                  {"grid_side", run.packing.grid_side},
-                  {"utilization", run.packing.utilization}};
+  j.update(tools::atlas_json(run, a));
   j["seconds"] = tools::seconds_json(run.seconds);
   diskify::write_file_atomically(report, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
 

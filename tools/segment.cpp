@@ -20,12 +20,13 @@ int run(const tools::CommonArgs& a) {
   auto progress = [&](const std::string& stage) {
     if (!a.quiet) std::fprintf(stderr, "[diskify-segment] %s...\n", stage.c_str());
   };
-  tools::Run run = tools::run_pipeline(a.input, tools::Pipeline::segment, co, progress);
+  tools::Run run =
+      tools::run_pipeline(a.input, tools::Pipeline::segment, co, tools::atlas_options(a), progress);
   diskify::Mesh& mesh = run.repaired.mesh;
   {
     progress("write");
     tools::Stopwatch w(run.seconds, "write");
-    diskify::write_uv_obj(output, run.soup, mesh, run.repaired.first_triangle);
+    tools::write_outputs(run, a, output);
     diskify::write_region_ids(base + ".regions.txt", run.soup, mesh, run.repaired.first_triangle);
     diskify::write_region_ply(base + ".regions.ply", run.soup, mesh, run.repaired.first_triangle);
   }
@@ -53,13 +54,7 @@ int run(const tools::CommonArgs& a) {
                        {"small_chart_merges", s.small_merges},
                        {"regions", s.regions}};
   j["regions"] = tools::region_statistics(mesh, s.regions);
-  j["parameterization"] = {{"method", "tutte"},
-                           {"boundary", "circle"},
-                           {"flipped_triangles", run.parameterization.flipped_triangles},
-                           {"degenerate_triangles", run.parameterization.degenerate_triangles}};
-  j["packing"] = {{"method", "grid"},
-                  {"grid_side", run.packing.grid_side},
-                  {"utilization", run.packing.utilization}};
+  j.update(tools::atlas_json(run, a));
   j["seconds"] = tools::seconds_json(run.seconds);
   diskify::write_file_atomically(report, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
 
@@ -74,17 +69,17 @@ int run(const tools::CommonArgs& a) {
                  "             %zu skipped faces, %zu degenerate faces, %zu components\n"
                  "  regions    %zu Voronoi -> %zu disks (%zu splits) -> %zu charts (%zu merges)\n"
                  "  seams      %.3f (length / sqrt(area))\n"
-                 "  uv         %zu flipped, %zu degenerate triangles; grid %dx%d, %.1f%% used\n"
+                 "  uv         %s: %zu flipped, %zu degenerate triangles; %s packing, %.1f%% used\n"
                  "  time       %.3f s\n"
                  "  wrote      %s, %s.regions.{txt,ply}, %s\n",
                  a.input.c_str(), r.input_vertices, r.input_faces, r.polygons_triangulated,
                  r.nonmanifold_edges, r.misoriented_edges, r.split_vertices,
                  r.skipped_repeated_index_faces + r.skipped_small_faces, r.degenerate_faces,
                  r.components, s.voronoi_regions, s.refined_regions, s.refine_splits, s.regions,
-                 s.merges, tools::normalized_seam_length(mesh),
+                 s.merges, tools::normalized_seam_length(mesh), a.param.c_str(),
                  run.parameterization.flipped_triangles, run.parameterization.degenerate_triangles,
-                 run.packing.grid_side, run.packing.grid_side, 100.0 * run.packing.utilization,
-                 total, output.c_str(), base.c_str(), report.c_str());
+                 diskify::to_string(run.packing.method), 100.0 * run.packing.utilization, total,
+                 output.c_str(), base.c_str(), report.c_str());
   }
   return 0;
 }

@@ -1,0 +1,306 @@
+// diskify-batch: runs diskify-segment or diskify-cut over a whole dataset, one isolated worker
+// process per mesh, with a per-mesh time and memory limit, sharding and resumption.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common.hpp"
+#include "diskify/error.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+bool is_mesh_file(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
+  return ext == ".obj" || ext == ".off" || ext == ".ply" || ext == ".stl";
+}
+
+/// Files, folders (every mesh file inside, sorted) and manifests (.txt/.tsv/.csv: one path per
+/// line, first column; relative paths are relative to the manifest; '#' lines and a header
+/// whose first column is not a mesh file are skipped).
+std::vector<std::string> collect_inputs(const std::vector<std::string>& args) {
+  std::vector<std::string> files;
+  for (const auto& a : args) {
+    const fs::path p(a);
+    const std::string ext = p.extension().string();
+    if (fs::is_directory(p)) {
+      std::vector<std::string> in_dir;
+      for (const auto& e : fs::directory_iterator(p))
+        if (e.is_regular_file() && is_mesh_file(e.path())) in_dir.push_back(e.path().string());
+      std::sort(in_dir.begin(), in_dir.end());
+      files.insert(files.end(), in_dir.begin(), in_dir.end());
+    } else if (ext == ".txt" || ext == ".tsv" || ext == ".csv") {
+      std::ifstream in(a);
+      if (!in) throw diskify::Error(diskify::ErrorCode::io, a + ": cannot open the manifest");
+      std::string line;
+      while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::string first = line.substr(0, line.find_first_of("\t,"));
+        // A manifest row may name the file in any column (e.g. MANIFEST.tsv's second column):
+        // take the first column that is a mesh file name.
+        std::istringstream cols(line);
+        std::string col;
+        while (std::getline(cols, col, ext == ".csv" ? ',' : '\t'))
+          if (is_mesh_file(col)) {
+            first = col;
+            break;
+          }
+        if (!is_mesh_file(first)) continue;  // header or comment row
+        fs::path f(first);
+        if (f.is_relative()) f = p.parent_path() / f;
+        files.push_back(f.string());
+      }
+    } else {
+      files.push_back(a);
+    }
+  }
+  return files;
+}
+
+/// Output base name for each input: its stem, with "-2", "-3"... for repeated stems, so the
+/// mapping depends only on the (sorted) input list.
+std::vector<std::string> output_names(const std::vector<std::string>& files) {
+  std::map<std::string, int> seen;
+  std::vector<std::string> names;
+  for (const auto& f : files) {
+    const std::string stem = fs::path(f).stem().string();
+    const int n = ++seen[stem];
+    names.push_back(n == 1 ? stem : stem + "-" + std::to_string(n));
+  }
+  return names;
+}
+
+struct Job {
+  std::size_t index;
+  pid_t pid = -1;
+  Clock::time_point start;
+};
+
+struct Outcome {
+  std::string status;  // ok, failed, timeout, crashed, skipped
+  int exit_code = 0;
+  double seconds = 0.0;
+  std::string detail;
+};
+
+std::string last_error_line(const std::string& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (line.find("error") != std::string::npos) last = line;
+  return last;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "diskify-batch: run diskify-segment or diskify-cut over many meshes, one isolated process "
+      "per mesh. A mesh that fails, crashes, runs out of memory or time is recorded and the batch "
+      "goes on. Results go to OUTDIR/<name>.obj (+ the tool's other files) and one JSON line per "
+      "mesh to OUTDIR/batch.jsonl; a rerun skips meshes whose report already exists."};
+  std::vector<std::string> inputs, tool_args;
+  std::string outdir, tool = "segment", shard = "0/1";
+  int jobs = 1;
+  double timeout = 600.0, memory_mb = 0.0;
+  bool force = false, quiet = false;
+  app.add_option("INPUTS", inputs,
+                 "mesh files, folders (every .obj .off .ply .stl inside) and manifests (.txt, "
+                 ".tsv or .csv with a mesh path per line)")
+      ->required();
+  app.add_option("-o,--output-dir", outdir, "folder for the results (created)")->required();
+  app.add_option("--tool", tool, "segment (diskify-segment) or cut (diskify-cut)")
+      ->check(CLI::IsMember({"segment", "cut"}))
+      ->capture_default_str();
+  app.add_option("-j,--jobs", jobs, "worker processes at once")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--shard", shard,
+                 "I/N: process only the meshes whose index in the sorted input list is I mod N "
+                 "(0 <= I < N), to split a dataset across machines")
+      ->capture_default_str();
+  app.add_option("--timeout", timeout, "seconds per mesh before the worker is killed")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--memory", memory_mb, "address-space limit per worker in MiB (0 = none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_flag("--force", force, "rerun meshes that already have a report");
+  app.add_flag("-q,--quiet", quiet, "no progress lines");
+  app.add_option("--tool-args", tool_args,
+                 "extra arguments for the tool, e.g. --tool-args=--metric --tool-args=isophotic")
+      ->allow_extra_args(false);
+  return tools::tool_main(app, argc, argv, "diskify-batch", [&]() -> int {
+    std::size_t shard_index = 0, shard_count = 1;
+    {
+      const auto slash = shard.find('/');
+      bool ok = slash != std::string::npos;
+      try {
+        if (ok) {
+          shard_index = std::stoul(shard.substr(0, slash));
+          shard_count = std::stoul(shard.substr(slash + 1));
+        }
+      } catch (const std::exception&) {
+        ok = false;
+      }
+      if (!ok || shard_count == 0 || shard_index >= shard_count)
+        throw diskify::Error(diskify::ErrorCode::invalid_option,
+                             "--shard: expected I/N with 0 <= I < N, got '" + shard + "'");
+    }
+    const std::vector<std::string> all = collect_inputs(inputs);
+    if (all.empty()) throw diskify::Error(diskify::ErrorCode::io, "no mesh files found");
+    const std::vector<std::string> all_names = output_names(all);
+    std::vector<std::size_t> mine;
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (i % shard_count == shard_index) mine.push_back(i);
+
+    fs::create_directories(outdir);
+    const fs::path self = fs::read_symlink("/proc/self/exe");
+    const std::string exe =
+        (self.parent_path() / (tool == "segment" ? "diskify-segment" : "diskify-cut")).string();
+    if (access(exe.c_str(), X_OK) != 0)
+      throw diskify::Error(diskify::ErrorCode::io, exe + ": tool not found next to diskify-batch");
+
+    auto report_of = [&](std::size_t i) {
+      return (fs::path(outdir) / all_names[i]).string() + ".json";
+    };
+    std::vector<std::size_t> todo;
+    std::size_t skipped = 0;
+    for (std::size_t i : mine) {
+      if (!force && fs::exists(report_of(i))) {
+        ++skipped;
+        continue;
+      }
+      todo.push_back(i);
+    }
+    std::ofstream results((fs::path(outdir) / "batch.jsonl").string(), std::ios::app);
+    if (!results)
+      throw diskify::Error(diskify::ErrorCode::io, outdir + ": cannot write batch.jsonl");
+
+    const auto batch_start = Clock::now();
+    std::size_t done = 0, failures = 0;
+    std::vector<Job> running;
+    std::size_t next = 0;
+    auto launch = [&](std::size_t i) {
+      const std::string out = (fs::path(outdir) / all_names[i]).string();
+      const std::string log = out + ".log";
+      std::vector<std::string> args = {exe,          all[i],     "-q",         "-o",
+                                       out + ".obj", "--report", out + ".json"};
+      args.insert(args.end(), tool_args.begin(), tool_args.end());
+      const pid_t pid = fork();
+      if (pid < 0) throw diskify::Error(diskify::ErrorCode::internal, "fork failed");
+      if (pid == 0) {
+        const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd >= 0) {
+          dup2(fd, 1);
+          dup2(fd, 2);
+          close(fd);
+        }
+        if (memory_mb > 0) {
+          rlimit lim{};
+          lim.rlim_cur = lim.rlim_max = rlim_t(memory_mb * 1024.0 * 1024.0);
+          setrlimit(RLIMIT_AS, &lim);
+        }
+        std::vector<char*> cargs;
+        for (auto& s : args) cargs.push_back(s.data());
+        cargs.push_back(nullptr);
+        execv(exe.c_str(), cargs.data());
+        _exit(127);
+      }
+      running.push_back({i, pid, Clock::now()});
+    };
+    auto finish = [&](const Job& job, int status, bool timed_out) {
+      Outcome o;
+      o.seconds = std::chrono::duration<double>(Clock::now() - job.start).count();
+      const std::string out = (fs::path(outdir) / all_names[job.index]).string();
+      if (timed_out) {
+        o.status = "timeout";
+        o.detail = "killed after " + std::to_string(timeout) + " s";
+      } else if (WIFSIGNALED(status)) {
+        o.status = "crashed";
+        o.detail = std::string("signal ") + strsignal(WTERMSIG(status));
+      } else {
+        o.exit_code = WEXITSTATUS(status);
+        o.status = o.exit_code == 0 ? "ok" : "failed";
+        if (o.exit_code != 0) o.detail = last_error_line(out + ".log");
+      }
+      if (o.status != "ok") {
+        ++failures;
+        // A killed worker leaves its temporaries ("<file>.tmp-<pid>"); the tools never leave a
+        // half-written output under a final name. A failed mesh must not count as done on resume.
+        std::error_code ec;
+        fs::remove(out + ".json", ec);
+        const std::string prefix = all_names[job.index] + ".";
+        const std::string suffix = ".tmp-" + std::to_string(job.pid);
+        for (const auto& e : fs::directory_iterator(outdir, ec)) {
+          const std::string n = e.path().filename().string();
+          if (n.rfind(prefix, 0) == 0 && n.size() > suffix.size() &&
+              n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0)
+            fs::remove(e.path(), ec);
+        }
+      }
+      nlohmann::json j = {{"input", all[job.index]}, {"name", all_names[job.index]},
+                          {"status", o.status},      {"exit_code", o.exit_code},
+                          {"seconds", o.seconds},    {"detail", o.detail}};
+      results << j.dump() << "\n" << std::flush;
+      ++done;
+      if (!quiet) {
+        const double elapsed = std::chrono::duration<double>(Clock::now() - batch_start).count();
+        const double rate = elapsed > 0 ? double(done) / elapsed : 0.0;
+        const double eta = rate > 0 ? double(todo.size() - done) / rate : 0.0;
+        std::fprintf(stderr, "[diskify-batch] %zu/%zu %s: %s%s%s (%.2f meshes/s, ETA %.0f s)\n",
+                     done, todo.size(), all_names[job.index].c_str(), o.status.c_str(),
+                     o.detail.empty() ? "" : " - ", o.detail.c_str(), rate, eta);
+      }
+    };
+    if (!quiet && skipped)
+      std::fprintf(stderr, "[diskify-batch] %zu meshes already done, skipped\n", skipped);
+    while (next < todo.size() || !running.empty()) {
+      while (next < todo.size() && running.size() < std::size_t(jobs)) launch(todo[next++]);
+      bool progressed = false;
+      for (std::size_t k = 0; k < running.size();) {
+        int status = 0;
+        const pid_t r = waitpid(running[k].pid, &status, WNOHANG);
+        const double age = std::chrono::duration<double>(Clock::now() - running[k].start).count();
+        if (r == running[k].pid) {
+          finish(running[k], status, false);
+        } else if (age > timeout) {
+          kill(running[k].pid, SIGKILL);
+          waitpid(running[k].pid, &status, 0);
+          finish(running[k], status, true);
+        } else {
+          ++k;
+          continue;
+        }
+        running.erase(running.begin() + std::ptrdiff_t(k));
+        progressed = true;
+      }
+      if (!progressed) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::fprintf(stderr, "[diskify-batch] shard %zu/%zu: %zu run, %zu failed, %zu skipped\n",
+                 shard_index, shard_count, todo.size(), failures, skipped);
+    return failures == 0 ? 0 : 3;
+  });
+}
