@@ -37,4 +37,10 @@ tmp="$(mktemp -d)"
 $bench "$meshes/kitten.obj" "$meshes/turbineblade.ply" --runs 5 --pipeline cut --write-dir "$tmp" \
   --csv "$out/cut_timing.csv"
 rm -rf "$tmp"
+# Parameterization methods (issue 4): quality per method with the default packer.
+for m in tutte mvc harmonic lscm arap; do
+  $bench "$meshes" --runs 1 --param "$m" --csv "$out/param_$m.csv"
+done
+$bench "$meshes" --runs 1 --pack grid --csv "$out/pack_grid.csv"
+$bench "$meshes" --runs 1 --pack skyline --csv "$out/pack_skyline.csv"
 echo "results in $out/"

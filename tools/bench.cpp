@@ -169,7 +169,8 @@ int main(int argc, char** argv) {
 
     std::ostringstream csv;
     csv << "mesh,subdivide,input_faces,triangles,samples,voronoi_regions,refined_regions,"
-           "regions,seam_length,cut_length,charts,utilization,flipped,degenerate";
+           "regions,seam_length,cut_length,charts,utilization,flipped,degenerate,area_discrepancy,"
+           "angle_discrepancy,flipped_fraction,overlap,eval_failed";
     for (const char* s : kStages) csv << "," << s;
     csv << ",total,status\n";
     std::size_t ok = 0;
@@ -214,18 +215,22 @@ int main(int argc, char** argv) {
                      : last.cut.graph.cut_length / std::sqrt(std::max(last.cut.area, 1e-300));
         double cut_length = 0.0;
         std::size_t charts = 0;
+        diskify::Metrics metrics;
         if (ok_run && !no_uv) {
           const diskify::UvMesh uvm =
               diskify::make_uv_mesh(last.soup, last.repaired.mesh, last.repaired.first_triangle);
           cut_length = diskify::benchmark_cut_length(uvm);
           charts = diskify::count_charts(uvm);
+          metrics = diskify::evaluate(last.soup, uvm);
         }
         csv << fs::path(file).filename().string() << "," << level << "," << last.soup.n_faces()
             << "," << last.repaired.mesh.n_faces() << "," << s.initial_samples << ","
             << s.voronoi_regions << "," << s.refined_regions << "," << s.regions << "," << seam
             << "," << cut_length << "," << charts << "," << last.packing.utilization << ","
             << last.parameterization.flipped_triangles << ","
-            << last.parameterization.degenerate_triangles;
+            << last.parameterization.degenerate_triangles << "," << metrics.area_discrepancy << ","
+            << metrics.angle_discrepancy << "," << metrics.flipped << "," << metrics.overlap << ","
+            << (metrics.failed ? 1 : 0);
         double total = 0.0;
         for (const char* st : kStages) {
           const double m = median(times[st]);
