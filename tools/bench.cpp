@@ -2,6 +2,7 @@
 // several runs) and counts as CSV. A measuring tool, not a test.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "common.hpp"
 #include "diskify/error.hpp"
 #include "diskify/metrics.hpp"
+#include "diskify/topology.hpp"
 
 namespace {
 
@@ -142,6 +144,25 @@ int main(int argc, char** argv) {
   app.add_flag("--no-merge", no_merge, "skip merging");
   app.add_option("--seed", seed, "random seed")->capture_default_str();
   app.add_option("--csv", csv_path, "write the CSV here instead of stdout");
+  std::vector<std::string> presets, methods;
+  std::string table_path;
+  app.add_option("--presets", presets,
+                 "run these configurations (comma-separated): voronoi (plain Voronoi, charts may "
+                 "not be disks), voronoi-iter (refined to disks, no merging), disks-geodesic, "
+                 "disks-angle (isophotic + sharpness), cut-geodesic (length weight), cut-angle "
+                 "(isophotic + sharpness); default: the single configuration the other options "
+                 "give")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"voronoi", "voronoi-iter", "disks-geodesic", "disks-angle",
+                             "cut-geodesic", "cut-angle"}));
+  app.add_option("--methods", methods, "parameterization methods to run each preset with")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap"}));
+  app.add_option(
+      "--table", table_path,
+      "write a Markdown table in the layout of the paper's Tables 1 and 2 (rows: method x "
+      "segmentation; averages over non-failed meshes, failure rate over all), plus the "
+      "same restricted to the inputs that are not disks");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -149,14 +170,14 @@ int main(int argc, char** argv) {
   }
 
   try {
-    tools::AtlasOptions atlas;
-    atlas.parameterize.method = diskify::parse_param_method(param);
-    atlas.pack.method = diskify::parse_pack_method(pack);
-    diskify::CutOptions co;
-    co.graph.weight = diskify::parse_boundary_weight(weight);
-    const tools::Pipeline mode =
+    tools::AtlasOptions base_atlas;
+    base_atlas.parameterize.method = diskify::parse_param_method(param);
+    base_atlas.pack.method = diskify::parse_pack_method(pack);
+    diskify::CutOptions base;
+    base.graph.weight = diskify::parse_boundary_weight(weight);
+    const tools::Pipeline base_mode =
         pipeline == "cut" ? tools::Pipeline::cut : tools::Pipeline::segment;
-    diskify::SegmentOptions& o = co.segment;
+    diskify::SegmentOptions& o = base.segment;
     o.metric = diskify::parse_metric(metric);
     o.samples = tools::parse_samples("--samples", samples);
     o.refine_samples = refine_samples;
@@ -168,92 +189,190 @@ int main(int argc, char** argv) {
     if (files.empty()) throw diskify::Error(diskify::ErrorCode::io, "no mesh files found");
 
     std::ostringstream csv;
-    csv << "mesh,subdivide,input_faces,triangles,samples,voronoi_regions,refined_regions,"
+    csv << "preset,method,mesh,subdivide,input_faces,triangles,samples,voronoi_regions,refined_"
+           "regions,"
            "regions,seam_length,cut_length,charts,utilization,flipped,degenerate,area_discrepancy,"
            "angle_discrepancy,flipped_fraction,overlap,eval_failed";
     for (const char* s : kStages) csv << "," << s;
     csv << ",total,status\n";
     std::size_t ok = 0;
     double seam_sum = 0.0, chart_sum = 0.0, cut_sum = 0.0, uv_chart_sum = 0.0;
-    for (const auto& file : files) {
-      for (int level : levels) {
-        std::map<std::string, std::vector<double>> times;
-        tools::Run last;
-        std::string status = "ok";
-        try {
-          for (int r = 0; r < runs; ++r) {
-            tools::Run run;
-            run.input = file;
-            {
-              tools::Stopwatch w(run.seconds, "read");
-              run.soup = diskify::read_soup(file);
-            }
-            for (int l = 0; l < level; ++l) run.soup = subdivide(run.soup);
-            tools::run_stages(run, mode, co, atlas, !no_uv, {});
-            if (!write_dir.empty() && !no_uv) {
-              tools::Stopwatch w(run.seconds, "write");
-              diskify::write_uv_obj((fs::path(write_dir) / fs::path(file).filename()).string() +
-                                        ".x" + std::to_string(level) + ".obj",
-                                    run.soup, run.repaired.mesh, run.repaired.first_triangle);
-            }
-            for (auto& [name, t] : run.seconds) times[name].push_back(t);
-            if (r + 1 == runs) last = std::move(run);
-          }
-        } catch (const std::exception& e) {
-          status = std::string("error: ") + e.what();
-          std::replace(status.begin(), status.end(), ',', ';');
-          std::replace(status.begin(), status.end(), '\n', ' ');
+    struct Config {
+      std::string preset, method;
+      tools::Pipeline mode;
+      diskify::CutOptions options;
+      tools::AtlasOptions atlas;
+    };
+    std::vector<Config> configs;
+    if (presets.empty()) presets.push_back("");
+    if (methods.empty()) methods.push_back(param);
+    for (const auto& pr : presets)
+      for (const auto& me : methods) {
+        Config c{pr.empty() ? "custom" : pr, me, base_mode, base, base_atlas};
+        c.atlas.parameterize.method = diskify::parse_param_method(me);
+        if (pr == "voronoi") {
+          c.mode = tools::Pipeline::segment;
+          c.options.segment.refine = false;
+          c.options.segment.merge = false;
+        } else if (pr == "voronoi-iter") {
+          c.mode = tools::Pipeline::segment;
+          c.options.segment.merge = false;
+        } else if (pr == "disks-geodesic" || pr == "disks-angle") {
+          c.mode = tools::Pipeline::segment;
+          c.options.segment.metric =
+              pr == "disks-angle" ? diskify::Metric::isophotic : diskify::Metric::geodesic;
+        } else if (pr == "cut-geodesic" || pr == "cut-angle") {
+          c.mode = tools::Pipeline::cut;
+          const bool angle = pr == "cut-angle";
+          c.options.segment.metric = angle ? diskify::Metric::isophotic : diskify::Metric::geodesic;
+          c.options.graph.weight =
+              angle ? diskify::BoundaryWeight::sharpness : diskify::BoundaryWeight::length;
         }
-        const auto& s = last.segmentation;
-        const bool ok_run = status == "ok";
-        // Segment: length of the region boundaries; cut: length of the cut network. Both divided
-        // by sqrt(area).
-        double seam = 0.0;
-        if (ok_run)
-          seam = mode == tools::Pipeline::segment
-                     ? tools::normalized_seam_length(last.repaired.mesh)
-                     : last.cut.graph.cut_length / std::sqrt(std::max(last.cut.area, 1e-300));
-        double cut_length = 0.0;
-        std::size_t charts = 0;
-        diskify::Metrics metrics;
-        if (ok_run && !no_uv) {
-          const diskify::UvMesh uvm =
-              diskify::make_uv_mesh(last.soup, last.repaired.mesh, last.repaired.first_triangle);
-          cut_length = diskify::benchmark_cut_length(uvm);
-          charts = diskify::count_charts(uvm);
-          metrics = diskify::evaluate(last.soup, uvm);
-        }
-        csv << fs::path(file).filename().string() << "," << level << "," << last.soup.n_faces()
-            << "," << last.repaired.mesh.n_faces() << "," << s.initial_samples << ","
-            << s.voronoi_regions << "," << s.refined_regions << "," << s.regions << "," << seam
-            << "," << cut_length << "," << charts << "," << last.packing.utilization << ","
-            << last.parameterization.flipped_triangles << ","
-            << last.parameterization.degenerate_triangles << "," << metrics.area_discrepancy << ","
-            << metrics.angle_discrepancy << "," << metrics.flipped << "," << metrics.overlap << ","
-            << (metrics.failed ? 1 : 0);
-        double total = 0.0;
-        for (const char* st : kStages) {
-          const double m = median(times[st]);
-          total += m;
-          csv << "," << m;
-        }
-        csv << "," << total << "," << status << "\n";
-        if (status == "ok") {
-          ++ok;
-          seam_sum += seam;
-          chart_sum += double(s.regions);
-          cut_sum += cut_length;
-          uv_chart_sum += double(charts);
-        }
-        std::fprintf(stderr, "[diskify-bench] %s x%d: %s\n", file.c_str(), level, status.c_str());
+        configs.push_back(c);
       }
+    // Per configuration: sums over non-failed meshes, and counts; [0] all inputs, [1] non-disks.
+    struct Sums {
+      std::size_t total = 0, failed = 0;
+      double area = 0, angle = 0, flipped = 0, cut = 0;
+    };
+    std::vector<std::array<Sums, 2>> sums(configs.size());
+    std::map<std::string, bool> input_is_disk;
+    for (std::size_t ci = 0; ci < configs.size(); ++ci)
+      for (const auto& file : files) {
+        const Config& config = configs[ci];
+        const tools::Pipeline mode = config.mode;
+        const diskify::CutOptions& co = config.options;
+        const tools::AtlasOptions& atlas = config.atlas;
+        for (int level : levels) {
+          std::map<std::string, std::vector<double>> times;
+          tools::Run last;
+          std::string status = "ok";
+          try {
+            for (int r = 0; r < runs; ++r) {
+              tools::Run run;
+              run.input = file;
+              {
+                tools::Stopwatch w(run.seconds, "read");
+                run.soup = diskify::read_soup(file);
+              }
+              for (int l = 0; l < level; ++l) run.soup = subdivide(run.soup);
+              tools::run_stages(run, mode, co, atlas, !no_uv, {});
+              if (!write_dir.empty() && !no_uv) {
+                tools::Stopwatch w(run.seconds, "write");
+                diskify::write_uv_obj((fs::path(write_dir) / fs::path(file).filename()).string() +
+                                          ".x" + std::to_string(level) + ".obj",
+                                      run.soup, run.repaired.mesh, run.repaired.first_triangle);
+              }
+              for (auto& [name, t] : run.seconds) times[name].push_back(t);
+              if (r + 1 == runs) last = std::move(run);
+            }
+          } catch (const std::exception& e) {
+            status = std::string("error: ") + e.what();
+            std::replace(status.begin(), status.end(), ',', ';');
+            std::replace(status.begin(), status.end(), '\n', ' ');
+          }
+          const auto& s = last.segmentation;
+          const bool ok_run = status == "ok";
+          // Segment: length of the region boundaries; cut: length of the cut network. Both divided
+          // by sqrt(area).
+          double seam = 0.0;
+          if (ok_run)
+            seam = mode == tools::Pipeline::segment
+                       ? tools::normalized_seam_length(last.repaired.mesh)
+                       : last.cut.graph.cut_length / std::sqrt(std::max(last.cut.area, 1e-300));
+          double cut_length = 0.0;
+          std::size_t charts = 0;
+          diskify::Metrics metrics;
+          if (ok_run && !no_uv) {
+            const diskify::UvMesh uvm =
+                diskify::make_uv_mesh(last.soup, last.repaired.mesh, last.repaired.first_triangle);
+            cut_length = diskify::benchmark_cut_length(uvm);
+            charts = diskify::count_charts(uvm);
+            metrics = diskify::evaluate(last.soup, uvm);
+          }
+          csv << config.preset << "," << config.method << "," << fs::path(file).filename().string()
+              << "," << level << "," << last.soup.n_faces() << "," << last.repaired.mesh.n_faces()
+              << "," << s.initial_samples << "," << s.voronoi_regions << "," << s.refined_regions
+              << "," << s.regions << "," << seam << "," << cut_length << "," << charts << ","
+              << last.packing.utilization << "," << last.parameterization.flipped_triangles << ","
+              << last.parameterization.degenerate_triangles << "," << metrics.area_discrepancy
+              << "," << metrics.angle_discrepancy << "," << metrics.flipped << ","
+              << metrics.overlap << "," << (metrics.failed ? 1 : 0);
+          double total = 0.0;
+          for (const char* st : kStages) {
+            const double m = median(times[st]);
+            total += m;
+            csv << "," << m;
+          }
+          csv << "," << total << "," << status << "\n";
+          if (status == "ok") {
+            ++ok;
+            seam_sum += seam;
+            chart_sum += double(s.regions);
+            cut_sum += cut_length;
+            uv_chart_sum += double(charts);
+          }
+          // Tables: the input's own topology decides the non-disk subset.
+          if (!input_is_disk.count(file)) {
+            bool disk = false;
+            try {
+              const diskify::RepairResult rr = diskify::repair(diskify::read_soup(file));
+              disk = diskify::topology(rr.mesh).is_disk();
+            } catch (const std::exception&) {
+            }
+            input_is_disk[file] = disk;
+          }
+          const bool failed = !ok_run || metrics.failed;
+          for (int subset = 0; subset < 2; ++subset) {
+            if (subset == 1 && input_is_disk[file]) continue;
+            Sums& t = sums[ci][std::size_t(subset)];
+            ++t.total;
+            if (failed) {
+              ++t.failed;
+              continue;
+            }
+            t.area += metrics.area_discrepancy;
+            t.angle += metrics.angle_discrepancy;
+            t.flipped += metrics.flipped;
+            t.cut += metrics.cut_length;
+          }
+          std::fprintf(stderr, "[diskify-bench] %s %s %s x%d: %s\n", config.preset.c_str(),
+                       config.method.c_str(), file.c_str(), level, status.c_str());
+        }
+      }
+    if (!table_path.empty()) {
+      std::ostringstream md;
+      const char* titles[2] = {"All inputs", "Inputs that are not disks"};
+      for (int subset = 0; subset < 2; ++subset) {
+        md << "### " << titles[subset] << "\n\n"
+           << "| method | segmentation | area dist. | angle dist. | flipped | cut length | "
+              "failure rate | meshes |\n|---|---|---|---|---|---|---|---|\n";
+        for (std::size_t ci = 0; ci < configs.size(); ++ci) {
+          const Sums& t = sums[ci][std::size_t(subset)];
+          const double n = double(t.total - t.failed);
+          char line[512];
+          if (n > 0)
+            std::snprintf(line, sizeof line,
+                          "| %s | %s | %.2f | %.2f | %.2f%% | %.2f | %.1f%% | %zu |\n",
+                          configs[ci].method.c_str(), configs[ci].preset.c_str(), t.area / n,
+                          t.angle / n, 100.0 * t.flipped / n, t.cut / n,
+                          t.total ? 100.0 * double(t.failed) / double(t.total) : 0.0, t.total);
+          else
+            std::snprintf(line, sizeof line, "| %s | %s | - | - | - | - | %.1f%% | %zu |\n",
+                          configs[ci].method.c_str(), configs[ci].preset.c_str(),
+                          t.total ? 100.0 : 0.0, t.total);
+          md << line;
+        }
+        md << "\n";
+      }
+      diskify::write_file_atomically(table_path, [&](std::ostream& out) { out << md.str(); });
     }
     if (csv_path.empty()) {
       std::cout << csv.str();
     } else {
       diskify::write_file_atomically(csv_path, [&](std::ostream& out) { out << csv.str(); });
     }
-    const std::size_t total_runs = files.size() * levels.size();
+    const std::size_t total_runs = configs.size() * files.size() * levels.size();
     const double n_ok = ok ? double(ok) : 1.0;
     std::fprintf(stderr,
                  "[diskify-bench] %zu/%zu ok; means over ok runs: seam length %.3f, regions %.2f",
@@ -262,7 +381,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, ", benchmark cut length %.3f, UV charts %.2f", cut_sum / n_ok,
                    uv_chart_sum / n_ok);
     std::fprintf(stderr, "\n");
-    return ok == total_runs ? 0 : 1;
+    // Failed runs are results (recorded in the CSV with their error); the exit status is 0.
+    return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "diskify-bench: error: %s\n", e.what());
     return 1;
