@@ -54,8 +54,8 @@ struct ParameterizeResult {
   std::size_t fallbacks_to_tutte = 0;  ///< failed solves (or a failed mvc redo), redone with Tutte
   std::size_t harmonic_flips_replaced = 0;  ///< flipped triangles of the harmonic maps replaced
   std::size_t arap_iterations = 0;          ///< local/global iterations run, over all charts
-  std::size_t arap_step_halvings =
-      0;  ///< ARAP global steps halved because they inverted a triangle
+  /// Times an ARAP global step was halved because it made a positive triangle non-positive.
+  std::size_t arap_step_halvings = 0;
   std::size_t arap_rejected_steps = 0;  ///< ARAP steps abandoned after 10 halvings (chart stops)
 };
 
