@@ -23,8 +23,9 @@ target_compile_definitions(diskify_tests PRIVATE
   DISKIFY_SEGMENT_TOOL="$<TARGET_FILE:diskify-segment>"
   DISKIFY_CUT_TOOL="$<TARGET_FILE:diskify-cut>"
   DISKIFY_EVAL_TOOL="$<TARGET_FILE:diskify-eval>"
-  DISKIFY_BATCH_TOOL="$<TARGET_FILE:diskify-batch>")
-add_dependencies(diskify_tests diskify-segment diskify-cut diskify-eval diskify-batch)
+  DISKIFY_BATCH_TOOL="$<TARGET_FILE:diskify-batch>"
+  DISKIFY_BENCH_TOOL="$<TARGET_FILE:diskify-bench>")
+add_dependencies(diskify_tests diskify-segment diskify-cut diskify-eval diskify-batch diskify-bench)
 
 # One CTest test per doctest TEST_CASE.
 include(${doctest_DIR}/doctest.cmake)

@@ -102,3 +102,28 @@ TEST_CASE("diskify-batch: a mesh over the time limit is killed and recorded") {
   for (const auto& e : fs::directory_iterator(out))
     CHECK(e.path().string().find(".tmp-") == std::string::npos);
 }
+
+TEST_CASE("diskify-bench: a preset run produces a table with the expected rows") {
+  const fs::path out = fresh_dir("bench");
+  const std::string spot = std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj";
+  const std::string cmd = std::string(DISKIFY_BENCH_TOOL) + " '" + spot +
+                          "' --runs 1 --presets voronoi,disks-geodesic,cut-geodesic --methods "
+                          "tutte,mvc --table '" +
+                          (out / "t.md").string() + "' --csv '" + (out / "t.csv").string() +
+                          "' >/dev/null 2>&1";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const auto table = lines(out / "t.md");
+  // Two sections (all inputs, non-disk inputs), each with 3 presets x 2 methods rows.
+  for (const char* preset : {"voronoi", "disks-geodesic", "cut-geodesic"})
+    for (const char* method : {"tutte", "mvc"})
+      CHECK(count(table, std::string("| ") + method + " | " + preset + " |") == 2);
+  CHECK(count(table, "### All inputs") == 1);
+  CHECK(count(table, "### Inputs that are not disks") == 1);
+  // spot is a closed sphere: disks and cuts never fail on it.
+  CHECK(count(table, "| tutte | disks-geodesic |") == 2);
+  for (const auto& l : table)
+    if (l.find("disks-geodesic") != std::string::npos ||
+        l.find("cut-geodesic") != std::string::npos)
+      CHECK(l.find("| 0.0% |") != std::string::npos);
+  CHECK(lines(out / "t.csv").size() == 1 + 6);
+}
