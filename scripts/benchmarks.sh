@@ -43,4 +43,7 @@ for m in tutte mvc harmonic lscm arap; do
 done
 $bench "$meshes" --runs 1 --pack grid --csv "$out/pack_grid.csv"
 $bench "$meshes" --runs 1 --pack skyline --csv "$out/pack_skyline.csv"
+# Tables 1 and 2: every preset with every method.
+$bench "$meshes" --runs 1 --presets voronoi,voronoi-iter,disks-geodesic,disks-angle,cut-geodesic,cut-angle \
+  --methods tutte,mvc,harmonic,lscm,arap --table "$out/tables.md" --csv "$out/tables.csv"
 echo "results in $out/"
