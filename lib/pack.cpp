@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "detail/regions.hpp"
 #include "diskify/error.hpp"
 
 namespace diskify {
@@ -27,43 +28,8 @@ constexpr double kTieTolerance = 1e-12;
 /// Slack of the final "inside [0,1]^2 / inside its cell" check (rounding only).
 constexpr double kBoundsSlack = 1e-12;
 
-/// Faces of region r are faces[start[r] .. start[r + 1]).
-struct FacesByRegion {
-  std::vector<int> start;
-  std::vector<int> faces;
-  int regions() const { return static_cast<int>(start.size()) - 1; }
-};
-
-/// Counting sort of the faces by region id. Ids must be 0..k-1 with every id used.
-FacesByRegion group_faces_by_region(const Mesh& mesh, const OpenMesh::FProp<int>& region) {
-  const int nf = static_cast<int>(mesh.n_faces());
-  int max_id = -1;
-  for (int f = 0; f < nf; ++f) {
-    const int r = region[OpenMesh::FaceHandle(f)];
-    if (r < 0)
-      throw Error(ErrorCode::invalid_input,
-                  "face " + std::to_string(f) + " has no region (id " + std::to_string(r) + ")");
-    if (r >= nf)
-      throw Error(ErrorCode::invalid_input, "region id " + std::to_string(r) + " of face " +
-                                                std::to_string(f) +
-                                                " is not below the face count " +
-                                                std::to_string(nf) + " (ids must be 0..k-1)");
-    if (r > max_id) max_id = r;
-  }
-  FacesByRegion g;
-  g.start.assign(static_cast<std::size_t>(max_id) + 2, 0);
-  for (int f = 0; f < nf; ++f) ++g.start[region[OpenMesh::FaceHandle(f)] + 1];
-  for (int r = 0; r <= max_id; ++r) {
-    if (g.start[r + 1] == 0)
-      throw Error(ErrorCode::invalid_input, "region id " + std::to_string(r) +
-                                                " has no faces (ids must be 0..k-1, all used)");
-    g.start[r + 1] += g.start[r];
-  }
-  g.faces.resize(static_cast<std::size_t>(nf));
-  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
-  for (int f = 0; f < nf; ++f) g.faces[fill[region[OpenMesh::FaceHandle(f)]]++] = f;
-  return g;
-}
+using detail::FacesByRegion;
+using detail::group_faces_by_region;
 
 double cross(const Vec2& o, const Vec2& a, const Vec2& b) {
   return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);

@@ -20,12 +20,18 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
-#include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
+#include "detail/regions.hpp"
 #include "diskify/error.hpp"
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 namespace diskify {
 namespace {
@@ -62,43 +68,8 @@ using UvMatrix = Eigen::Matrix<double, Eigen::Dynamic, 2>;
               "region " + std::to_string(region) + " is not a disk (" + why + ")");
 }
 
-/// Faces of region r are faces[start[r] .. start[r + 1]).
-struct FacesByRegion {
-  std::vector<int> start;
-  std::vector<int> faces;
-  int regions() const { return static_cast<int>(start.size()) - 1; }
-};
-
-/// Counting sort of the faces by region id. Ids must be 0..k-1 with every id used.
-FacesByRegion group_faces_by_region(const Mesh& mesh, const OpenMesh::FProp<int>& region) {
-  const int nf = static_cast<int>(mesh.n_faces());
-  int max_id = -1;
-  for (int f = 0; f < nf; ++f) {
-    const int r = region[OpenMesh::FaceHandle(f)];
-    if (r < 0)
-      throw Error(ErrorCode::invalid_input,
-                  "face " + std::to_string(f) + " has no region (id " + std::to_string(r) + ")");
-    if (r >= nf)
-      throw Error(ErrorCode::invalid_input, "region id " + std::to_string(r) + " of face " +
-                                                std::to_string(f) +
-                                                " is not below the face count " +
-                                                std::to_string(nf) + " (ids must be 0..k-1)");
-    if (r > max_id) max_id = r;
-  }
-  FacesByRegion g;
-  g.start.assign(static_cast<std::size_t>(max_id) + 2, 0);
-  for (int f = 0; f < nf; ++f) ++g.start[region[OpenMesh::FaceHandle(f)] + 1];
-  for (int r = 0; r <= max_id; ++r) {
-    if (g.start[r + 1] == 0)
-      throw Error(ErrorCode::invalid_input, "region id " + std::to_string(r) +
-                                                " has no faces (ids must be 0..k-1, all used)");
-    g.start[r + 1] += g.start[r];
-  }
-  g.faces.resize(static_cast<std::size_t>(nf));
-  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
-  for (int f = 0; f < nf; ++f) g.faces[fill[region[OpenMesh::FaceHandle(f)]]++] = f;
-  return g;
-}
+using detail::FacesByRegion;
+using detail::group_faces_by_region;
 
 double signed_area(const Vec2& a, const Vec2& b, const Vec2& c) {
   return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
@@ -141,6 +112,15 @@ void isometric_frame(const Vec3& p0, const Vec3& p1, const Vec3& p2, std::array<
   }
 }
 
+/// tan(angle / 2) for the angle between a and b (lengths la, lb), without trigonometric calls:
+/// sin / (1 + cos) for an acute angle, (1 - cos) / sin for an obtuse one, so neither cancels.
+/// 0 if a or b has length 0; +inf for an angle of exactly pi.
+double tan_half_angle(const Vec3& a, const Vec3& b, double la, double lb) {
+  const double ll = la * lb, dot = OpenMesh::dot(a, b), sine = OpenMesh::cross(a, b).norm();
+  if (!(ll > 0.0)) return 0.0;
+  return dot >= 0.0 ? sine / (ll + dot) : (ll - dot) / sine;
+}
+
 /// Cotangents of the corner angles of triangle (p0, p1, p2), from one floored doubled area.
 std::array<double, 3> cotangents(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
   const Vec3* p[3] = {&p0, &p1, &p2};
@@ -154,6 +134,49 @@ std::array<double, 3> cotangents(const Vec3& p0, const Vec3& p1, const Vec3& p2)
   const double area = floored_doubled_area(OpenMesh::cross(p1 - p0, p2 - p0).norm(), longest);
   return {dots[0] / area, dots[1] / area, dots[2] / area};
 }
+
+/// An uninitialized, grow-only array for the factor storage. Large ones (>= 8 MiB) are 2 MiB
+/// aligned and, on Linux, marked for transparent huge pages: with 4 KiB pages the first-touch
+/// page faults of a 100 MB factor cost about as much as the factorization itself (measured on
+/// this project's VM: 0.65 s instead of 1.05 s for a 200k-face mean-value chart).
+template <class T>
+class LargeArray {
+ public:
+  LargeArray() = default;
+  LargeArray(const LargeArray&) = delete;
+  LargeArray& operator=(const LargeArray&) = delete;
+  ~LargeArray() { std::free(data_); }
+  /// Makes room for n elements (the contents are lost when it grows).
+  void reserve(std::size_t n) {
+    if (n <= capacity_) return;
+    std::free(data_);
+    data_ = nullptr;
+    capacity_ = 0;
+    constexpr std::size_t kHuge = std::size_t(1) << 21, kLarge = std::size_t(1) << 23;
+    std::size_t bytes = std::max<std::size_t>(n * sizeof(T), 1);
+    if (bytes >= kLarge) {
+      bytes = (bytes + kHuge - 1) / kHuge * kHuge;
+      data_ = static_cast<T*>(std::aligned_alloc(kHuge, bytes));
+#ifdef __linux__
+      if (data_) madvise(data_, bytes, MADV_HUGEPAGE);  // a hint: if refused, only slower
+#endif
+    } else {
+      data_ = static_cast<T*>(std::malloc(bytes));
+    }
+    if (!data_) throw std::bad_alloc();
+    capacity_ = n;
+  }
+  T& operator[](std::size_t i) {
+    return data_[i];
+  }
+  const T& operator[](std::size_t i) const {
+    return data_[i];
+  }
+
+ private:
+  T* data_ = nullptr;
+  std::size_t capacity_ = 0;
+};
 
 /// Sparse A = L D U without pivoting, for a matrix whose nonzero pattern is symmetric (A_ij
 /// stored iff A_ji stored) but whose values are not: L is unit lower triangular, U unit upper
@@ -224,11 +247,8 @@ class SymmetricPatternLU {
     start_.assign(static_cast<std::size_t>(n_) + 1, 0);
     for (int k = 0; k < n_; ++k) start_[k + 1] = start_[k] + count_[k];
     const std::size_t nnz = static_cast<std::size_t>(start_[n_]);
-    if (nnz > capacity_) {  // uninitialized on purpose: every entry is written before it is read
-      capacity_ = nnz;
-      row_.reset(new int[nnz]);
-      lu_.reset(new double[2 * nnz]);  // (L_row,i, U_i,row) interleaved, in column i of L
-    }
+    row_.reserve(nnz);     // uninitialized: every entry is written before it is read
+    lu_.reserve(2 * nnz);  // (L_row,i, U_i,row) interleaved, in column i of L
     d_.assign(static_cast<std::size_t>(n_), 0.0);
     yz_.assign(2 * static_cast<std::size_t>(n_), 0.0);  // (column k of A, row k of A) scattered
     pattern_.resize(static_cast<std::size_t>(n_));
@@ -309,9 +329,8 @@ class SymmetricPatternLU {
   std::vector<int> old_of_new_, new_of_old_, parent_, flag_, count_, start_, pattern_;
   std::vector<int> c_start_, c_fill_, c_index_, r_start_, r_fill_, r_index_;
   std::vector<double> c_value_, r_value_, d_, yz_, w_;
-  std::size_t capacity_ = 0;
-  std::unique_ptr<int[]> row_;
-  std::unique_ptr<double[]> lu_;
+  LargeArray<int> row_;
+  LargeArray<double> lu_;
 };
 
 /// Buffers and solvers reused from chart to chart.
@@ -466,10 +485,10 @@ bool solve_fixed_boundary(const Chart& c, Weights weights, Workspace& ws, std::v
           const int i = t[k], j = t[(k + 1) % 3], l = t[(k + 2) % 3];
           if (i < nb) continue;
           const Vec3 a = c.points[j] - c.points[i], b = c.points[l] - c.points[i];
-          const double angle = std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
-          const double tan_half = std::clamp(std::tan(0.5 * angle), kMvcTanMin, kMvcTanMax);
-          add(i, j, tan_half / std::max(a.norm(), edge_floor));
-          add(i, l, tan_half / std::max(b.norm(), edge_floor));
+          const double la = a.norm(), lb = b.norm();
+          const double tan_half = std::clamp(tan_half_angle(a, b, la, lb), kMvcTanMin, kMvcTanMax);
+          add(i, j, tan_half / std::max(la, edge_floor));
+          add(i, l, tan_half / std::max(lb, edge_floor));
         }
         break;
     }

@@ -30,55 +30,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-bool is_mesh_file(const fs::path& p) {
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return char(std::tolower(c)); });
-  return ext == ".obj" || ext == ".off" || ext == ".ply" || ext == ".stl";
-}
-
-/// Files, folders (every mesh file inside, sorted) and manifests (.txt/.tsv/.csv: one path per
-/// line, first column; relative paths are relative to the manifest; '#' lines and a header
-/// whose first column is not a mesh file are skipped).
-std::vector<std::string> collect_inputs(const std::vector<std::string>& args) {
-  std::vector<std::string> files;
-  for (const auto& a : args) {
-    const fs::path p(a);
-    const std::string ext = p.extension().string();
-    if (fs::is_directory(p)) {
-      std::vector<std::string> in_dir;
-      for (const auto& e : fs::directory_iterator(p))
-        if (e.is_regular_file() && is_mesh_file(e.path())) in_dir.push_back(e.path().string());
-      std::sort(in_dir.begin(), in_dir.end());
-      files.insert(files.end(), in_dir.begin(), in_dir.end());
-    } else if (ext == ".txt" || ext == ".tsv" || ext == ".csv") {
-      std::ifstream in(a);
-      if (!in) throw diskify::Error(diskify::ErrorCode::io, a + ": cannot open the manifest");
-      std::string line;
-      while (std::getline(in, line)) {
-        if (line.empty() || line[0] == '#') continue;
-        std::string first = line.substr(0, line.find_first_of("\t,"));
-        // A manifest row may name the file in any column (e.g. MANIFEST.tsv's second column):
-        // take the first column that is a mesh file name.
-        std::istringstream cols(line);
-        std::string col;
-        while (std::getline(cols, col, ext == ".csv" ? ',' : '\t'))
-          if (is_mesh_file(col)) {
-            first = col;
-            break;
-          }
-        if (!is_mesh_file(first)) continue;  // header or comment row
-        fs::path f(first);
-        if (f.is_relative()) f = p.parent_path() / f;
-        files.push_back(f.string());
-      }
-    } else {
-      files.push_back(a);
-    }
-  }
-  return files;
-}
-
 /// Output base name for each input: its stem, with "-2", "-3"... for repeated stems, so the
 /// mapping depends only on the (sorted) input list.
 std::vector<std::string> output_names(const std::vector<std::string>& files) {
@@ -169,7 +120,7 @@ int main(int argc, char** argv) {
         throw diskify::Error(diskify::ErrorCode::invalid_option,
                              "--shard: expected I/N with 0 <= I < N, got '" + shard + "'");
     }
-    const std::vector<std::string> all = collect_inputs(inputs);
+    const std::vector<std::string> all = tools::collect_mesh_files(inputs);
     if (all.empty()) throw diskify::Error(diskify::ErrorCode::io, "no mesh files found");
     const std::vector<std::string> all_names = output_names(all);
     std::vector<std::size_t> mine;

@@ -25,29 +25,6 @@ const char* const kStages[] = {"read",         "repair",      "dual_graph", "vor
                                "merge",        "cut_prepare", "cut_graph",  "cut",     "validate",
                                "parameterize", "pack",        "write"};
 
-bool is_mesh_file(const fs::path& p) {
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return char(std::tolower(c)); });
-  return ext == ".obj" || ext == ".off" || ext == ".ply" || ext == ".stl";
-}
-
-std::vector<std::string> collect_inputs(const std::vector<std::string>& args) {
-  std::vector<std::string> files;
-  for (const auto& a : args) {
-    if (fs::is_directory(a)) {
-      std::vector<std::string> in_dir;
-      for (const auto& e : fs::directory_iterator(a))
-        if (e.is_regular_file() && is_mesh_file(e.path())) in_dir.push_back(e.path().string());
-      std::sort(in_dir.begin(), in_dir.end());
-      files.insert(files.end(), in_dir.begin(), in_dir.end());
-    } else {
-      files.push_back(a);
-    }
-  }
-  return files;
-}
-
 /// 1-to-4 midpoint subdivision of a soup (polygons fan-triangulated first): 4x the faces, same
 /// shape and topology. Used to make large meshes from the shared ones for scaling runs.
 diskify::Soup subdivide(const diskify::Soup& in) {
@@ -185,7 +162,7 @@ int main(int argc, char** argv) {
     o.threshold = threshold;
     o.small_chart = small_chart;
     o.seed = seed;
-    const auto files = collect_inputs(inputs);
+    const auto files = tools::collect_mesh_files(inputs);
     if (files.empty()) throw diskify::Error(diskify::ErrorCode::io, "no mesh files found");
 
     std::ostringstream csv;

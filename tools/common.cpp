@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "diskify/error.hpp"
 
@@ -214,6 +216,52 @@ int tool_main(CLI::App& app, int argc, char** argv, const char* tool,
     std::fprintf(stderr, "%s: error: %s\n", tool, e.what());
     return 1;
   }
+}
+
+bool is_mesh_file(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
+  return ext == ".obj" || ext == ".off" || ext == ".ply" || ext == ".stl";
+}
+
+std::vector<std::string> collect_mesh_files(const std::vector<std::string>& args) {
+  std::vector<std::string> files;
+  for (const auto& a : args) {
+    const std::filesystem::path p(a);
+    const std::string ext = p.extension().string();
+    if (std::filesystem::is_directory(p)) {
+      std::vector<std::string> in_dir;
+      for (const auto& e : std::filesystem::directory_iterator(p))
+        if (e.is_regular_file() && is_mesh_file(e.path())) in_dir.push_back(e.path().string());
+      std::sort(in_dir.begin(), in_dir.end());
+      files.insert(files.end(), in_dir.begin(), in_dir.end());
+    } else if (ext == ".txt" || ext == ".tsv" || ext == ".csv") {
+      std::ifstream in(a);
+      if (!in) throw diskify::Error(diskify::ErrorCode::io, a + ": cannot open the manifest");
+      std::string line;
+      while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::string first = line.substr(0, line.find_first_of("\t,"));
+        // A manifest row may name the file in any column (e.g. MANIFEST.tsv's second column):
+        // take the first column that is a mesh file name.
+        std::istringstream cols(line);
+        std::string col;
+        while (std::getline(cols, col, ext == ".csv" ? ',' : '\t'))
+          if (is_mesh_file(col)) {
+            first = col;
+            break;
+          }
+        if (!is_mesh_file(first)) continue;  // header or comment row
+        std::filesystem::path f(first);
+        if (f.is_relative()) f = p.parent_path() / f;
+        files.push_back(f.string());
+      }
+    } else {
+      files.push_back(a);
+    }
+  }
+  return files;
 }
 
 int parse_samples(const std::string& option, const std::string& value) {

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -117,6 +118,14 @@ diskify::SegmentOptions segment_options(const CommonArgs& args);
 /// "<tool>: error: ..." on stderr and exit status 1 (2 for usage errors, from CLI11).
 int tool_main(CLI::App& app, int argc, char** argv, const char* tool,
               const std::function<int()>& run);
+
+/// True for .obj .off .ply .stl (any case).
+bool is_mesh_file(const std::filesystem::path& p);
+
+/// Mesh files from the command line: files as given, folders (every mesh file inside, sorted)
+/// and manifests (.txt/.tsv/.csv: the first column of each row that names a mesh file; paths
+/// relative to the manifest; '#' lines and header rows skipped).
+std::vector<std::string> collect_mesh_files(const std::vector<std::string>& args);
 
 /// Parses "auto" (-> 0) or a positive integer; throws diskify::Error(invalid_option) naming
 /// `option` otherwise.
