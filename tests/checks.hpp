@@ -2,15 +2,42 @@
 // Independent checks for the tests: they recount topology with code that shares nothing with
 // the library's topology module.
 
+#include <doctest/doctest.h>
+
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "diskify/mesh.hpp"
 #include "diskify/repair.hpp"
 
 namespace checks {
+
+/// The meshes of the shared folder named by $DISKIFY_SHARED_MESHES: the second column of its
+/// MANIFEST.tsv, as full paths, in manifest order. Empty when the variable is unset (the sweeps
+/// then skip themselves); a set variable whose manifest cannot be read fails the test.
+inline std::vector<std::string> shared_mesh_files() {
+  const char* folder = std::getenv("DISKIFY_SHARED_MESHES");
+  if (!folder || !*folder) return {};
+  std::ifstream manifest(std::string(folder) + "/MANIFEST.tsv");
+  REQUIRE_MESSAGE(manifest.good(), "cannot open " << folder << "/MANIFEST.tsv");
+  std::vector<std::string> files;
+  std::string line;
+  std::getline(manifest, line);  // header
+  while (std::getline(manifest, line)) {
+    std::istringstream s(line);
+    std::string collection, file;
+    std::getline(s, collection, '\t');
+    std::getline(s, file, '\t');
+    if (!file.empty()) files.push_back(std::string(folder) + "/" + file);
+  }
+  return files;
+}
 
 using SimpleMesh = OpenMesh::TriMesh_ArrayKernelT<>;
 

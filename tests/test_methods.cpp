@@ -5,6 +5,8 @@
 
 #include <doctest/doctest.h>
 
+#include "checks.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -795,24 +797,15 @@ TEST_CASE("methods: the disks of cut_to_disk and many small charts") {
 }
 
 TEST_CASE("methods: every shared mesh, every method (when DISKIFY_SHARED_MESHES is set)") {
-  const char* folder = std::getenv("DISKIFY_SHARED_MESHES");
-  if (!folder || !*folder) {
+  const std::vector<std::string> files = checks::shared_mesh_files();
+  if (files.empty()) {
     MESSAGE("DISKIFY_SHARED_MESHES not set: skipping the shared-mesh sweep");
     return;
   }
-  std::ifstream manifest(std::string(folder) + "/MANIFEST.tsv");
-  REQUIRE(manifest.good());
-  std::string line;
-  std::getline(manifest, line);  // header
   int meshes = 0;
-  while (std::getline(manifest, line)) {
-    std::istringstream s(line);
-    std::string collection, file;
-    std::getline(s, collection, '\t');
-    std::getline(s, file, '\t');
-    if (file.empty()) continue;
-    CAPTURE(file);
-    Mesh mesh = diskify::repair(diskify::read_soup(std::string(folder) + "/" + file)).mesh;
+  for (const std::string& path : files) {
+    CAPTURE(path);
+    Mesh mesh = diskify::repair(diskify::read_soup(path)).mesh;
     diskify::segment(mesh);
     // Charts without a (nearly) degenerate 3D triangle must get bijective tutte / mvc maps.
     auto region = diskify::face_region(mesh);

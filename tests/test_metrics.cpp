@@ -3,6 +3,8 @@
 // the metrics of Diskify's own output on the bundled mesh.
 #include <doctest/doctest.h>
 
+#include "checks.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 #include <array>
@@ -707,25 +709,16 @@ TEST_CASE("metrics: Diskify's own output on the bundled mesh") {
 }
 
 TEST_CASE("metrics: Diskify's output on every shared mesh") {
-  const char* folder = std::getenv("DISKIFY_SHARED_MESHES");
-  if (!folder || !*folder) {
+  const std::vector<std::string> files = checks::shared_mesh_files();
+  if (files.empty()) {
     MESSAGE("DISKIFY_SHARED_MESHES not set: skipping the shared-mesh metrics sweep");
     return;
   }
-  std::ifstream manifest(std::string(folder) + "/MANIFEST.tsv");
-  REQUIRE(manifest.good());
-  std::string line;
-  std::getline(manifest, line);  // header
   TempDir dir;
   int meshes = 0;
-  while (std::getline(manifest, line)) {
-    std::istringstream s(line);
-    std::string collection, file;
-    std::getline(s, collection, '\t');
-    std::getline(s, file, '\t');
-    if (file.empty()) continue;
-    CAPTURE(file);
-    const std::string input = std::string(folder) + "/" + file;
+  for (const std::string& path : files) {
+    CAPTURE(path);
+    const std::string input = path;
     const std::string out = dir.file("out.obj");
     REQUIRE(run(std::string(DISKIFY_SEGMENT_TOOL) + " '" + input + "' -q -o '" + out + "'") == 0);
     const Metrics r = diskify::evaluate_obj(diskify::read_soup(input), out);

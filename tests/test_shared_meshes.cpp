@@ -289,25 +289,16 @@ TEST_CASE("diskify-segment: bad input gives an error and no output file") {
 }
 
 TEST_CASE("diskify-segment and diskify-cut: every shared mesh") {
-  const char* folder = std::getenv("DISKIFY_SHARED_MESHES");
-  if (!folder || !*folder) {
+  const std::vector<std::string> files = checks::shared_mesh_files();
+  if (files.empty()) {
     MESSAGE("DISKIFY_SHARED_MESHES not set: skipping the shared-mesh sweep");
     return;
   }
-  std::ifstream manifest(std::string(folder) + "/MANIFEST.tsv");
-  REQUIRE(manifest.good());
-  std::string line;
-  std::getline(manifest, line);  // header
   int meshes = 0;
-  while (std::getline(manifest, line)) {
-    std::istringstream s(line);
-    std::string collection, file;
-    std::getline(s, collection, '\t');
-    std::getline(s, file, '\t');
-    if (file.empty()) continue;
-    CAPTURE(file);
-    check_segment_output(std::string(folder) + "/" + file);
-    check_cut_output(std::string(folder) + "/" + file);
+  for (const std::string& path : files) {
+    CAPTURE(path);
+    check_segment_output(path);
+    check_cut_output(path);
     ++meshes;
   }
   CHECK(meshes >= 20);
