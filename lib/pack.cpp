@@ -504,7 +504,11 @@ class Packer {
 
   bool run(double f, std::vector<Placement>& placements) {
     placements.assign(charts_.size(), Placement{});
-    horizon_.assign(static_cast<std::size_t>(columns_), 0.0);
+    if (rectangles_)
+      horizon_.assign(static_cast<std::size_t>(columns_), 0.0);
+    else
+      occupied_.assign(static_cast<std::size_t>(columns_), {});
+    widest_gap_.assign(static_cast<std::size_t>(columns_), 0.0);
     const double limit = static_cast<double>(columns_);
     for (int index : order_) {
       const Chart& chart = charts_[index];
@@ -515,30 +519,12 @@ class Packer {
         Profile& p = profiles_[o];
         make_profile(chart, o, f, r_, rectangles_, p, lo_, hi_);
         if (p.columns > columns_ || !(p.height < best_top)) continue;
-        const double* bottom = p.bottom.data();
-        // The column that ruled the last position out usually rules the next one out too (a
-        // peak of the horizon stays under the chart as it slides): test it first.
-        int hint = 0;  // absolute horizon column
+        int hint = 0;  // the horizon column that ruled the last position out
         for (int x = 0; x + p.columns <= columns_; ++x) {
           if (!(p.height < best_top)) break;  // y >= 0: nothing left can end lower
-          const double* h = horizon_.data() + x;
-          if (hint >= x && hint < x + p.columns &&
-              h[hint - x] - bottom[hint - x] + p.height >= best_top)
-            continue;
-          double y = 0.0;
-          bool beaten = false;
-          for (int i = 0; i < p.columns; ++i) {
-            const double need = h[i] - bottom[i];
-            if (need > y) {
-              y = need;
-              if (y + p.height >= best_top) {
-                beaten = true;
-                hint = x + i;
-                break;
-              }
-            }
-          }
-          if (beaten || !(y + p.height < best_top)) continue;
+          const double y =
+              rectangles_ ? on_horizon(p, x, best_top, hint) : in_free_space(p, x, best_top, hint);
+          if (!(y + p.height < best_top)) continue;
           best_top = y + p.height;
           best_x = x;
           best_y = y;
@@ -548,12 +534,106 @@ class Packer {
       if (best_x < 0) return false;
       const Profile& p = profiles_[best_o];  // one slot per orientation: still intact
       for (int i = 0; i < p.columns; ++i) {
-        double& h = horizon_[best_x + i];
-        h = std::max(h, best_y + p.top[i]);
+        if (rectangles_) {
+          double& h = horizon_[best_x + i];
+          h = std::max(h, best_y + p.top[i]);
+        } else if (p.bottom[i] <= p.top[i]) {
+          Intervals& column = occupied_[best_x + i];
+          occupy(column, best_y + p.bottom[i], best_y + p.top[i]);
+          double widest = column.front().first;  // the hole under the lowest interval
+          for (std::size_t j = 1; j < column.size(); ++j)
+            widest = std::max(widest, column[j].first - column[j - 1].second);
+          widest_gap_[best_x + i] = widest;
+        }
       }
       placements[index] = Placement{best_x, best_y, best_o, p.shift};
     }
     return true;
+  }
+
+ private:
+  using Intervals = std::vector<std::pair<double, double>>;  ///< sorted, disjoint [lo, hi]
+
+  /// skyline: the lowest y at which the profile, at column x, rests on the horizon (everything
+  /// under the horizon counts as full); +inf once it cannot end below best_top.
+  double on_horizon(const Profile& p, int x, double best_top, int& hint) const {
+    const double inf = std::numeric_limits<double>::infinity();
+    const double* h = horizon_.data() + x;
+    const double* bottom = p.bottom.data();
+    // A peak of the horizon usually stays under the chart as it slides: test it first.
+    if (hint >= x && hint < x + p.columns && h[hint - x] - bottom[hint - x] + p.height >= best_top)
+      return inf;
+    double y = 0.0;
+    for (int i = 0; i < p.columns; ++i) {
+      const double need = h[i] - bottom[i];
+      if (need > y) {
+        y = need;
+        if (y + p.height >= best_top) {
+          hint = x + i;
+          return inf;
+        }
+      }
+    }
+    return y;
+  }
+
+  /// horizon: the lowest y at which the profile, at column x, overlaps no placed footprint, so
+  /// small charts also drop into the holes left under and between earlier ones; +inf once it
+  /// cannot end below best_top. A conflict lifts y to the column's first gap above y that holds
+  /// the footprint, and the columns are rescanned (from the one that lifted last) until a whole
+  /// pass is clear.
+  double in_free_space(const Profile& p, int x, double best_top, int& hint) const {
+    const double inf = std::numeric_limits<double>::infinity();
+    const int n = p.columns;
+    double y = 0.0;
+    int i = std::clamp(hint - x, 0, n - 1);
+    for (int clear = 0; clear < n; i = i + 1 == n ? 0 : i + 1) {
+      const double b = p.bottom[i], t = p.top[i];
+      if (!(b <= t)) {
+        ++clear;
+        continue;
+      }
+      const Intervals& column = occupied_[x + i];
+      const double before = y;
+      if (t - b > widest_gap_[x + i]) {
+        // No hole of this column holds the footprint: it goes above the column's top.
+        if (!column.empty()) y = std::max(y, column.back().second - b);
+      } else {
+        // The first interval ending above the footprint's bottom (ends are sorted too), then up
+        // through the intervals to the first gap that holds the footprint.
+        auto it = std::upper_bound(
+            column.begin(), column.end(), y + b,
+            [](double value, const std::pair<double, double>& iv) { return value < iv.second; });
+        for (; it != column.end() && it->first < y + t; ++it) y = std::max(y, it->second - b);
+      }
+      if (y > before) {
+        // (Lifting to an interval's end can round to no lift at all: that column then just
+        // touches the interval, which is allowed, and counts as clear.)
+        clear = 1;
+        if (y + p.height >= best_top) {
+          hint = x + i;
+          return inf;
+        }
+      } else {
+        ++clear;
+      }
+    }
+    return y;
+  }
+
+  /// Adds [lo, hi] to a column, merging it with the intervals it overlaps or touches.
+  static void occupy(Intervals& column, double lo, double hi) {
+    auto first = std::lower_bound(
+        column.begin(), column.end(), lo,
+        [](const std::pair<double, double>& iv, double value) { return iv.second < value; });
+    auto last = first;
+    while (last != column.end() && last->first <= hi) {
+      lo = std::min(lo, last->first);
+      hi = std::max(hi, last->second);
+      ++last;
+    }
+    first = column.erase(first, last);
+    column.insert(first, {lo, hi});
   }
 
  private:
@@ -564,6 +644,8 @@ class Packer {
   int orientations_;
   bool rectangles_;
   std::vector<double> horizon_, lo_, hi_;
+  std::vector<Intervals> occupied_;
+  std::vector<double> widest_gap_;  ///< per column: the tallest hole under its top
   Profile profiles_[4];
 };
 

@@ -603,3 +603,55 @@ TEST_CASE("pack: invalid options") {
     expect_error([&] { diskify::pack(mesh); }, ErrorCode::invalid_input, "non-finite UV");
   }
 }
+
+/// Flat fans (a centre and `sides` rim points), one region each: a big disk of radius 1 and
+/// `small` disks of radius `r`, far apart in 3D. UVs are the fans' own (x, y).
+Mesh big_and_small_disks(int small, double r) {
+  diskify::Soup soup;
+  auto fan = [&soup](double cx, double radius, int sides) {
+    const int centre = static_cast<int>(soup.points.size());
+    soup.points.push_back(Vec3(cx, 0, 0));
+    for (int i = 0; i < sides; ++i) {
+      const double a = 2 * kPi * i / sides;
+      soup.points.push_back(Vec3(cx + radius * std::cos(a), radius * std::sin(a), 0));
+    }
+    for (int i = 0; i < sides; ++i)
+      soup.add_face({centre, centre + 1 + i, centre + 1 + (i + 1) % sides});
+  };
+  fan(0.0, 1.0, 96);
+  for (int i = 0; i < small; ++i) fan(3.0 + i, r, 12);
+  Mesh mesh = build_mesh(soup);
+  set_regions(mesh, [](int f, const Vec3&) { return f < 96 ? 0 : 1 + (f - 96) / 12; });
+  planar_uvs(mesh, 0.0);
+  return mesh;
+}
+
+TEST_CASE("pack: horizon drops small charts into the holes under a round chart") {
+  // The big disk goes first, onto the floor; its lower arc leaves two pockets at the floor
+  // that no chart dropped from above can reach. The horizon packer searches the free space, so
+  // some small disks land in them: their centre is under the big disk's lower arc.
+  Mesh mesh = big_and_small_disks(40, 0.08);
+  const auto o = options_for(PackMethod::horizon, 1024, 2);
+  const auto result = diskify::pack(mesh, o);
+  check_packing(mesh, result, o);
+  auto region = diskify::face_region(mesh);
+  auto uv = diskify::halfedge_uv(mesh);
+  const int k = region_count(mesh);
+  std::vector<Vec2> lo(static_cast<std::size_t>(k), Vec2(1, 1)), hi(lo.size(), Vec2(0, 0));
+  for (FaceHandle f : mesh.faces())
+    for (HalfedgeHandle h : mesh.fh_range(f))
+      for (int d = 0; d < 2; ++d) {
+        lo[region[f]][d] = std::min(lo[region[f]][d], uv[h][d]);
+        hi[region[f]][d] = std::max(hi[region[f]][d], uv[h][d]);
+      }
+  const Vec2 centre = 0.5 * (lo[0] + hi[0]);
+  const double radius = 0.5 * (hi[0][0] - lo[0][0]);
+  int under = 0;
+  for (int c = 1; c < k; ++c) {
+    const Vec2 m = 0.5 * (lo[c] + hi[c]);
+    const double dx = m[0] - centre[0];
+    if (std::abs(dx) < radius && m[1] < centre[1] - std::sqrt(radius * radius - dx * dx)) ++under;
+  }
+  INFO("small charts under the big one's arc: " << under << ", utilization " << result.utilization);
+  CHECK(under >= 2);
+}

@@ -14,9 +14,10 @@ namespace diskify {
 enum class PackMethod {
   grid,     ///< the paper's grid: one square cell per chart, best of `rotations` angles
   skyline,  ///< each chart's padded tight bounding rectangle, bottom-left on a skyline
-  horizon   ///< each chart's padded outline (its lower and upper edge per texel column), dropped
-            ///< onto the horizon of the charts placed so far ("Tetris" packing, Levy et al.
-            ///< 2002, section 6): round charts nest into each other's gaps
+  horizon   ///< each chart's padded outline (its lower and upper edge per texel column), placed
+            ///< at the lowest position where it overlaps none of the charts placed so far: like
+            ///< "Tetris" packing (Levy et al. 2002, section 6) round charts nest into each
+            ///< other's gaps, and small charts also fill the holes left under bigger ones
 };
 
 /// "grid", "skyline" or "horizon".
