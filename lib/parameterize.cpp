@@ -23,7 +23,9 @@
 #include <cstdlib>
 #include <limits>
 #include <new>
+#include <queue>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "detail/regions.hpp"
@@ -37,6 +39,11 @@ namespace diskify {
 namespace {
 
 constexpr double kTwoPi = 6.28318530717958647692;
+constexpr double kPi = 0.5 * kTwoPi;
+/// Ellipse boundary: the longest axis at most this many times the shortest.
+constexpr double kMaxEllipseAspect = 8.0;
+/// Ellipse boundary: chords per half ellipse in its arc-length table.
+constexpr int kEllipseSamples = 512;
 /// Boundary edges shorter than this fraction of the loop's mean edge length are lengthened to it.
 constexpr double kBoundaryEdgeFloor = 1e-3;
 /// A UV triangle is degenerate when |signed area| <= kDegenerateRelArea * A, A = the sum of
@@ -349,6 +356,11 @@ struct Workspace {
   std::vector<Vec2> rotation;                   // (cos, sin) per triangle
   std::vector<Vec2> next, trial;
   std::vector<char> positive;
+  // ellipse boundary
+  std::vector<int> adjacency_start, adjacency;
+  int adjacency_chart = -1;
+  std::vector<double> distance;
+  std::vector<int> predecessor, sources;
 };
 
 // ------------------------------------------------------------------------------------------------
@@ -389,6 +401,131 @@ Vec2 square_point(double s) {
   }
 }
 
+/// Shortest edge-path lengths over the chart's edges from the `sources` (Dijkstra), into
+/// ws.distance, with each vertex's predecessor in ws.predecessor (-1 at sources and unreached).
+void edge_path_distances(const Chart& c, const std::vector<int>& sources, Workspace& ws) {
+  const int n = c.n();
+  if (ws.adjacency_start.size() != static_cast<std::size_t>(n) + 1 ||
+      ws.adjacency_chart != c.region) {
+    // Both directions of every triangle edge (an interior edge twice: harmless for Dijkstra).
+    ws.adjacency_chart = c.region;
+    ws.adjacency_start.assign(static_cast<std::size_t>(n) + 1, 0);
+    for (const auto& t : c.triangles)
+      for (int k = 0; k < 3; ++k) ws.adjacency_start[t[k] + 1] += 2;
+    for (int v = 0; v < n; ++v) ws.adjacency_start[v + 1] += ws.adjacency_start[v];
+    ws.adjacency.resize(static_cast<std::size_t>(ws.adjacency_start[n]));
+    ws.var.assign(ws.adjacency_start.begin(), ws.adjacency_start.end() - 1);
+    for (const auto& t : c.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const int a = t[k], b = t[(k + 1) % 3];
+        ws.adjacency[ws.var[a]++] = b;
+        ws.adjacency[ws.var[b]++] = a;
+      }
+  }
+  ws.distance.assign(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
+  ws.predecessor.assign(static_cast<std::size_t>(n), -1);
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  for (int s : sources) {
+    ws.distance[s] = 0.0;
+    queue.emplace(0.0, s);
+  }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > ws.distance[v]) continue;
+    for (int e = ws.adjacency_start[v]; e < ws.adjacency_start[v + 1]; ++e) {
+      const int w = ws.adjacency[e];
+      const double nd = d + (c.points[w] - c.points[v]).norm();
+      if (nd < ws.distance[w]) {
+        ws.distance[w] = nd;
+        ws.predecessor[w] = v;
+        queue.emplace(nd, w);
+      }
+    }
+  }
+}
+
+/// The vertex (boundary vertices only if `boundary_only`) farthest from the last sources of
+/// edge_path_distances (ties: the first); -1 if none is reached at a positive distance.
+int farthest_vertex(const Chart& c, const Workspace& ws, bool boundary_only) {
+  int best = -1;
+  const int end = boundary_only ? c.nb : c.n();
+  for (int i = 0; i < end; ++i)
+    if (std::isfinite(ws.distance[i]) && ws.distance[i] > 0.0 &&
+        (best < 0 || ws.distance[i] > ws.distance[best]))
+      best = i;
+  return best;
+}
+
+/// Ellipse boundary. The chart's length d: the longest of the edge paths between boundary
+/// vertices that two sweeps find (from boundary vertex 0 to the farthest boundary vertex A,
+/// from A to the farthest B); its width w: the largest edge-path distance of any vertex from
+/// that A-B path. Aspect a / b = (d / 2) / w, clamped to [1, kMaxEllipseAspect] (both are
+/// edge-path lengths, so the zigzag of mesh paths cancels out: a round disk gets ~1, a 6:1
+/// strip ~6). A goes to (1, 0) and B to (-1, 0); the two boundary arcs between them go onto the
+/// two halves of the ellipse by arc length (each its own). Points of an ellipse are in strictly
+/// convex position: no three are collinear, so no triangle collapses. Returns false (the
+/// caller uses the circle) when the chart has no extent.
+bool place_ellipse(const Chart& c, Workspace& ws, std::vector<Vec2>& uv) {
+  const int nb = c.nb;
+  if (nb < 3) return false;
+  std::vector<int>& sources = ws.sources;
+  sources.assign(1, 0);
+  edge_path_distances(c, sources, ws);
+  const int a_end = farthest_vertex(c, ws, true);
+  if (a_end < 0) return false;
+  sources.assign(1, a_end);
+  edge_path_distances(c, sources, ws);
+  const int b_end = farthest_vertex(c, ws, true);
+  if (b_end < 0 || b_end == a_end) return false;
+  const double length = ws.distance[b_end];
+  sources.clear();
+  for (int v = b_end; v >= 0; v = ws.predecessor[v]) sources.push_back(v);
+  edge_path_distances(c, sources, ws);
+  const int wide = farthest_vertex(c, ws, false);
+  const double width = wide < 0 ? 0.0 : ws.distance[wide];
+  if (!(length > 0.0) || !std::isfinite(length)) return false;
+  const double aspect =
+      width > 0.0 ? std::clamp(0.5 * length / width, 1.0, kMaxEllipseAspect) : kMaxEllipseAspect;
+  const double b = 1.0 / aspect;
+
+  // Chord lengths of the upper half, angle 0 .. pi, at kEllipseSamples steps.
+  std::vector<double>& table = ws.distance;  // free again
+  table.assign(static_cast<std::size_t>(kEllipseSamples) + 1, 0.0);
+  const double step = kPi / kEllipseSamples;
+  for (int j = 1; j <= kEllipseSamples; ++j) {
+    const double t0 = (j - 1) * step, t1 = j * step;
+    table[j] =
+        table[j - 1] + std::hypot(std::cos(t1) - std::cos(t0), b * (std::sin(t1) - std::sin(t0)));
+  }
+  auto half_point = [&](double fraction) {  // fraction of the half's length, in [0, 1]
+    const double target = fraction * table[kEllipseSamples];
+    const auto it = std::upper_bound(table.begin() + 1, table.end(), target);
+    const int j = std::min(kEllipseSamples, static_cast<int>(it - table.begin()));
+    const double span = table[j] - table[j - 1];
+    const double w = span > 0.0 ? std::clamp((target - table[j - 1]) / span, 0.0, 1.0) : 0.0;
+    const double angle = (j - 1 + w) * step;
+    return Vec2(std::cos(angle), b * std::sin(angle));
+  };
+
+  boundary_arcs(c, ws.arc);
+  const std::vector<double>& arc = ws.arc;
+  const double total = arc[nb];
+  auto along = [&](int i) {  // arc length from A, forward along the loop
+    const double d = arc[i] - arc[a_end];
+    return d >= 0.0 ? d : d + total;
+  };
+  const double upper = along(b_end);
+  for (int i = 0; i < nb; ++i) {
+    const double t = along(i);
+    uv[i] = i == a_end   ? Vec2(1.0, 0.0)
+            : t <= upper ? half_point(t / upper)
+                         : -half_point((t - upper) / (total - upper));
+  }
+  return true;
+}
+
 /// Writes uv[0..nb) for the boundary loop: on the unit circle by arc length, or on the perimeter
 /// of [0,1]^2 with corners at the boundary vertices closest to the arc-length quarters (the first
 /// boundary vertex at (0,0); with 3 boundary vertices, 3 corners) and arc length in between.
@@ -397,7 +534,8 @@ void place_boundary(const Chart& c, BoundaryShape shape, Workspace& ws, std::vec
   boundary_arcs(c, ws.arc);
   const std::vector<double>& arc = ws.arc;
   const double total = arc[nb];
-  if (shape == BoundaryShape::circle) {
+  if (shape == BoundaryShape::ellipse && place_ellipse(c, ws, uv)) return;
+  if (shape != BoundaryShape::square) {
     for (int i = 0; i < nb; ++i) {
       const double angle = kTwoPi * (arc[i] / total);
       uv[i] = Vec2(std::cos(angle), std::sin(angle));
@@ -818,15 +956,17 @@ const char* to_string(BoundaryShape shape) {
       return "circle";
     case BoundaryShape::square:
       return "square";
+    case BoundaryShape::ellipse:
+      return "ellipse";
   }
   return "unknown";
 }
 
 BoundaryShape parse_boundary_shape(const std::string& name) {
-  for (BoundaryShape s : {BoundaryShape::circle, BoundaryShape::square})
+  for (BoundaryShape s : {BoundaryShape::circle, BoundaryShape::square, BoundaryShape::ellipse})
     if (name == to_string(s)) return s;
   throw Error(ErrorCode::invalid_option,
-              "unknown boundary shape '" + name + "' (expected circle or square)");
+              "unknown boundary shape '" + name + "' (expected circle, square or ellipse)");
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -849,7 +989,8 @@ ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) 
                                                  std::to_string(static_cast<int>(options.method)) +
                                                  ")");
   }
-  if (options.boundary != BoundaryShape::circle && options.boundary != BoundaryShape::square)
+  if (options.boundary != BoundaryShape::circle && options.boundary != BoundaryShape::square &&
+      options.boundary != BoundaryShape::ellipse)
     throw Error(ErrorCode::invalid_option, "unknown boundary shape (value " +
                                                std::to_string(static_cast<int>(options.boundary)) +
                                                ")");
@@ -1035,9 +1176,14 @@ ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) 
       case ParamMethod::arap: {
         // Bijective start: mean value on the circle (Tutte if that fails), scaled to the chart's
         // 3D area so that the rigid energy compares like with like.
-        place_boundary(chart, BoundaryShape::circle, ws, local_uv);
+        // The ellipse start is used when asked for (closer to the chart's shape), the square
+        // never (its collapsed triangles could not unfold without a flip).
+        const BoundaryShape start = options.boundary == BoundaryShape::ellipse
+                                        ? BoundaryShape::ellipse
+                                        : BoundaryShape::circle;
+        place_boundary(chart, start, ws, local_uv);
         if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why))
-          tutte(chart, BoundaryShape::circle, ws, local_uv);
+          tutte(chart, start, ws, local_uv);
         double area3 = 0.0, area_uv = 0.0;
         for (const auto& t : chart.triangles) {
           area3 += 0.5 * OpenMesh::cross(chart.points[t[1]] - chart.points[t[0]],

@@ -381,9 +381,10 @@ TEST_CASE("methods: names round-trip, unknown names and bad options throw") {
   for (ParamMethod m : kAllMethods) CHECK(diskify::parse_param_method(diskify::to_string(m)) == m);
   CHECK(std::string(diskify::to_string(ParamMethod::mvc)) == "mvc");
   CHECK(std::string(diskify::to_string(ParamMethod::arap)) == "arap");
-  for (BoundaryShape b : {BoundaryShape::circle, BoundaryShape::square})
+  for (BoundaryShape b : {BoundaryShape::circle, BoundaryShape::square, BoundaryShape::ellipse})
     CHECK(diskify::parse_boundary_shape(diskify::to_string(b)) == b);
   CHECK(std::string(diskify::to_string(BoundaryShape::square)) == "square");
+  CHECK(std::string(diskify::to_string(BoundaryShape::ellipse)) == "ellipse");
   expect_error([] { diskify::parse_param_method("cotan"); }, ErrorCode::invalid_option, "'cotan'");
   expect_error([] { diskify::parse_param_method("MVC"); }, ErrorCode::invalid_option, "'MVC'");
   expect_error([] { diskify::parse_boundary_shape("disk"); }, ErrorCode::invalid_option, "'disk'");
@@ -666,6 +667,85 @@ TEST_CASE("methods: square boundary collapses triangles with all corners on one 
     check_truthful(mesh, circle);
     CHECK(circle.degenerate_triangles == 0);
     CHECK(circle.flipped_triangles == 0);
+  }
+}
+
+/// The one chart's boundary UVs, and sum over faces of |ln(UV area share / 3D area share)|
+/// weighted by the 3D share: 0 for a map that keeps relative areas.
+double area_spread(Mesh& mesh) {
+  double total_uv = 0, total3 = 0;
+  for (FaceHandle f : mesh.faces()) {
+    total_uv += face_uv_area(mesh, f);
+    total3 += mesh.calc_face_area(f);
+  }
+  double spread = 0;
+  for (FaceHandle f : mesh.faces()) {
+    const double share3 = mesh.calc_face_area(f) / total3;
+    spread += share3 * std::abs(std::log((face_uv_area(mesh, f) / total_uv) / share3));
+  }
+  return spread;
+}
+
+TEST_CASE("methods: ellipse boundary fits the chart's shape") {
+  // Every boundary point lies on one axis-aligned ellipse x^2 + (y / b)^2 = 1 (each point gives
+  // b^2 = y^2 / (1 - x^2)); a long strip gets a long ellipse, a round disk almost a circle.
+  struct Case {
+    std::string name;
+    Soup soup;
+    double min_aspect, max_aspect;
+  };
+  const Case cases[] = {
+      {"24 x 4 strip",
+       fixtures::grid(24, 4, false, false, [](int i, int j) { return Vec3(i, j, 0.0); }), 2.5, 7.0},
+      {"round disk", ring_disk(8, 0.0, 1), 1.0, 1.15},
+      {"capped tube", finger(2), 1.0, 2.0}};
+  for (const Case& c : cases) {
+    Mesh mesh = repaired(c.soup);
+    set_regions(mesh, [](int) { return 0; });
+    for (ParamMethod m : {ParamMethod::tutte, ParamMethod::mvc}) {
+      INFO(c.name << ", " << std::string(diskify::to_string(m)));
+      const ParameterizeResult result =
+          diskify::parameterize(mesh, with(m, BoundaryShape::ellipse));
+      const Recount r = check_truthful(mesh, result);
+      CHECK(r.flipped == 0);
+      CHECK(r.degenerate == 0);
+      int inconsistent = 0;
+      double b2_min = std::numeric_limits<double>::infinity(), b2_max = 0, x_max = 0;
+      bool major_end = false;
+      for (const auto& [key, p] : chart_uvs(mesh, inconsistent)) {
+        if (chart_interior(mesh, VertexHandle(key.first), key.second)) continue;
+        x_max = std::max(x_max, std::abs(p[0]));
+        if (p == Vec2(1.0, 0.0)) major_end = true;
+        if (std::abs(p[0]) > 0.9) continue;  // b^2 from these is ill-conditioned
+        const double b2 = p[1] * p[1] / (1.0 - p[0] * p[0]);
+        b2_min = std::min(b2_min, b2);
+        b2_max = std::max(b2_max, b2);
+      }
+      CHECK(major_end);
+      CHECK(x_max <= 1.0 + 1e-12);
+      REQUIRE(b2_max > 0);
+      CHECK(b2_max - b2_min <= 1e-9 * b2_max);
+      const double aspect = 1.0 / std::sqrt(b2_max);
+      INFO("aspect " << aspect);
+      CHECK(aspect >= c.min_aspect * (1.0 - 1e-9));
+      CHECK(aspect <= c.max_aspect);
+    }
+  }
+}
+
+TEST_CASE("methods: ellipse boundary spreads a long chart's area more evenly than the circle") {
+  Mesh mesh =
+      repaired(fixtures::grid(24, 4, false, false, [](int i, int j) { return Vec3(i, j, 0.0); }));
+  set_regions(mesh, [](int) { return 0; });
+  for (ParamMethod m : {ParamMethod::tutte, ParamMethod::mvc}) {
+    INFO(std::string(diskify::to_string(m)));
+    check_truthful(mesh, diskify::parameterize(mesh, with(m, BoundaryShape::circle)));
+    const double circle = area_spread(mesh);
+    const ParameterizeResult result = diskify::parameterize(mesh, with(m, BoundaryShape::ellipse));
+    CHECK(check_truthful(mesh, result).flipped == 0);
+    const double ellipse = area_spread(mesh);
+    INFO("circle " << circle << ", ellipse " << ellipse);
+    CHECK(ellipse < 0.5 * circle);
   }
 }
 

@@ -187,8 +187,9 @@ std::map<std::pair<int, int>, Vec2> chart_uvs(Mesh& mesh, int& inconsistent) {
   return out;
 }
 
-/// Checks every property Tutte's embedding must have on every region of the mesh.
-void check_tutte(Mesh& mesh, const diskify::ParameterizeResult& result) {
+/// Checks every property Tutte's embedding must have on every region of the mesh; `on_circle`:
+/// the boundary is on the unit circle (else only inside the unit disk, as the ellipse's).
+void check_tutte(Mesh& mesh, const diskify::ParameterizeResult& result, bool on_circle) {
   auto region = diskify::face_region(mesh);
   CHECK(result.charts == static_cast<std::size_t>(region_count(mesh)));
   CHECK(result.flipped_triangles == 0);
@@ -229,7 +230,7 @@ void check_tutte(Mesh& mesh, const diskify::ParameterizeResult& result) {
     harmonic_error = std::max(harmonic_error, (p - mean).norm());
   }
   CHECK(n_boundary > 0);
-  CHECK(circle_error <= 1e-12);
+  if (on_circle) CHECK(circle_error <= 1e-12);
   CHECK(harmonic_error <= 1e-9);
   CHECK(outside <= 1e-12);
 }
@@ -302,6 +303,21 @@ Mesh torus_quadrants() {
   return mesh;
 }
 
+diskify::ParameterizeOptions tutte_on(diskify::BoundaryShape shape) {
+  diskify::ParameterizeOptions o;
+  o.boundary = shape;
+  return o;
+}
+
+/// parameterize_tutte with the boundary on the circle, then on the fitted ellipse (the
+/// default): every check of check_tutte holds for both.
+void check_tutte(Mesh& mesh) {
+  INFO("circle");
+  check_tutte(mesh, diskify::parameterize_tutte(mesh, tutte_on(diskify::BoundaryShape::circle)),
+              true);
+  INFO("ellipse");
+  check_tutte(mesh, diskify::parameterize_tutte(mesh), false);
+}
 }  // namespace
 
 // ------------------------------------------------------------------------------------------------
@@ -311,49 +327,49 @@ TEST_CASE("parameterize: disk(8) as one region") {
   Mesh mesh = build_mesh(fixtures::disk(8));
   set_regions(mesh, [](int, const Vec3&) { return 0; });
   require_all_disks(mesh);
-  check_tutte(mesh, diskify::parameterize_tutte(mesh));
+  check_tutte(mesh);
 }
 
 TEST_CASE("parameterize: reversed orientation still gives positive UV areas") {
   Mesh mesh = build_mesh(fixtures::disk(6), /*flip=*/true);
   set_regions(mesh, [](int, const Vec3& c) { return c[0] < 3 ? 0 : 1; });
   require_all_disks(mesh);
-  check_tutte(mesh, diskify::parameterize_tutte(mesh));
+  check_tutte(mesh);
 }
 
 TEST_CASE("parameterize: icosphere split into 8 octants") {
   Mesh mesh = icosphere_octants(3);
   REQUIRE(region_count(mesh) == 8);
   require_all_disks(mesh);
-  check_tutte(mesh, diskify::parameterize_tutte(mesh));
+  check_tutte(mesh);
 }
 
 TEST_CASE("parameterize: icosphere in 320 small regions (scratch reuse across regions)") {
   Mesh mesh = icosphere_patches(4, 2);
   REQUIRE(region_count(mesh) == 320);
   require_all_disks(mesh);
-  check_tutte(mesh, diskify::parameterize_tutte(mesh));
+  check_tutte(mesh);
 }
 
 TEST_CASE("parameterize: open cylinder split into 3 sectors") {
   Mesh mesh = cylinder_sectors(3);
   REQUIRE(region_count(mesh) == 3);
   require_all_disks(mesh);
-  check_tutte(mesh, diskify::parameterize_tutte(mesh));
+  check_tutte(mesh);
 }
 
 TEST_CASE("parameterize: torus split into 4 (u, v) quadrants") {
   Mesh mesh = torus_quadrants();
   REQUIRE(region_count(mesh) == 4);
   require_all_disks(mesh);
-  check_tutte(mesh, diskify::parameterize_tutte(mesh));
+  check_tutte(mesh);
 }
 
 TEST_CASE("parameterize: every face its own region") {
   Mesh mesh = build_mesh(fixtures::disk(3));
   set_regions(mesh, [](int f, const Vec3&) { return f; });
   require_all_disks(mesh);
-  check_tutte(mesh, diskify::parameterize_tutte(mesh));
+  check_tutte(mesh);
 }
 
 TEST_CASE("parameterize: single triangle is inscribed in the circle by arc length") {
@@ -362,8 +378,8 @@ TEST_CASE("parameterize: single triangle is inscribed in the circle by arc lengt
   s.add_face({0, 1, 2});
   Mesh mesh = build_mesh(s);
   set_regions(mesh, [](int, const Vec3&) { return 0; });
-  const auto result = diskify::parameterize_tutte(mesh);
-  check_tutte(mesh, result);
+  const auto result = diskify::parameterize_tutte(mesh, tutte_on(diskify::BoundaryShape::circle));
+  check_tutte(mesh, result, true);
   const Vec2 a = uv_of(mesh, 0), b = uv_of(mesh, 1), c = uv_of(mesh, 2);
   CHECK(std::abs(angle_from(a, b) - 2 * kPi * 3 / 12) <= 1e-12);
   CHECK(std::abs(angle_from(a, c) - 2 * kPi * 8 / 12) <= 1e-12);
@@ -377,7 +393,7 @@ TEST_CASE("parameterize: flat 3x3 grid, center maps to the origin") {
   // diametrically opposite boundary points ((2,0) and (0,2)), so their mean is exactly 0.
   Mesh mesh = build_mesh(fixtures::disk(2));
   set_regions(mesh, [](int, const Vec3&) { return 0; });
-  check_tutte(mesh, diskify::parameterize_tutte(mesh));
+  check_tutte(mesh);
   const Vec2 center = uv_of(mesh, 4);  // grid vertex (1,1)
   CHECK(center.norm() <= 1e-15);
 }
@@ -393,7 +409,7 @@ TEST_CASE("parameterize: exact answer on a 3x3 grid with a lifted corner") {
   s.points[8] = Vec3(2, 2, std::sqrt(3.0));  // vertex (i,j) has index 3 i + j
   Mesh mesh = build_mesh(s);
   set_regions(mesh, [](int, const Vec3&) { return 0; });
-  check_tutte(mesh, diskify::parameterize_tutte(mesh));
+  check_tutte(mesh);
   const Vec2 ref = uv_of(mesh, 0);
   const std::vector<std::pair<int, double>> arc = {{0, 0}, {3, 1}, {6, 2}, {7, 3},
                                                    {8, 5}, {5, 7}, {2, 8}, {1, 9}};
@@ -417,7 +433,9 @@ TEST_CASE("parameterize: zero-length boundary edges") {
     s.points[3] = s.points[0];
     Mesh mesh = build_mesh(s);
     set_regions(mesh, [](int, const Vec3&) { return 0; });
-    check_tutte(mesh, diskify::parameterize_tutte(mesh));
+    check_tutte(mesh);  // ends on the ellipse: the angles below are the circle's
+    check_tutte(mesh, diskify::parameterize_tutte(mesh, tutte_on(diskify::BoundaryShape::circle)),
+                true);
     const double expected = 2 * kPi * 1e-3 / 8.001;
     CHECK(angle_from(uv_of(mesh, 0), uv_of(mesh, 3)) == doctest::Approx(expected).epsilon(1e-9));
   }
@@ -427,7 +445,7 @@ TEST_CASE("parameterize: zero-length boundary edges") {
     s.add_face({0, 1, 2});
     Mesh mesh = build_mesh(s);
     set_regions(mesh, [](int, const Vec3&) { return 0; });
-    check_tutte(mesh, diskify::parameterize_tutte(mesh));
+    check_tutte(mesh);
     CHECK(std::abs(angle_from(uv_of(mesh, 0), uv_of(mesh, 1)) - 2 * kPi / 3) <= 1e-12);
     CHECK(std::abs(angle_from(uv_of(mesh, 0), uv_of(mesh, 2)) - 4 * kPi / 3) <= 1e-12);
     CHECK(face_uv_area(mesh, FaceHandle(0)) == doctest::Approx(3 * std::sqrt(3.0) / 4));
@@ -447,7 +465,7 @@ TEST_CASE("parameterize: deep finger: exponentially small triangles are counted,
   Mesh mesh = build_mesh(s);
   set_regions(mesh, [](int, const Vec3&) { return 0; });
   REQUIRE(disk_problem(mesh, 0) == "");
-  const auto result = diskify::parameterize_tutte(mesh);
+  const auto result = diskify::parameterize_tutte(mesh, tutte_on(diskify::BoundaryShape::circle));
   std::vector<double> areas;
   double total = 0;
   int non_finite = 0;

@@ -92,9 +92,13 @@ int main(int argc, char** argv) {
   app.add_option("--weight", weight, "cut pipeline: boundary weight, length or sharpness")
       ->check(CLI::IsMember({"length", "sharpness"}))
       ->capture_default_str();
-  std::string param = "tutte", pack = "horizon";
+  std::string param = "tutte", pack = "horizon", boundary = "ellipse";
   app.add_option("--param", param, "unwrapping: tutte, mvc, harmonic, lscm or arap")
       ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap"}))
+      ->capture_default_str();
+  app.add_option("--boundary", boundary,
+                 "fixed boundary of tutte/mvc/harmonic: circle, ellipse or square")
+      ->check(CLI::IsMember({"circle", "ellipse", "square"}))
       ->capture_default_str();
   app.add_option("--pack", pack, "packing: horizon, skyline or grid")
       ->check(CLI::IsMember({"horizon", "skyline", "grid"}))
@@ -149,6 +153,7 @@ int main(int argc, char** argv) {
   try {
     tools::AtlasOptions base_atlas;
     base_atlas.parameterize.method = diskify::parse_param_method(param);
+    base_atlas.parameterize.boundary = diskify::parse_boundary_shape(boundary);
     base_atlas.pack.method = diskify::parse_pack_method(pack);
     diskify::CutOptions base;
     base.graph.weight = diskify::parse_boundary_weight(weight);

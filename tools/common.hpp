@@ -88,7 +88,7 @@ struct CommonArgs {
   bool no_merge = false;
   std::uint64_t seed = 0;
   bool quiet = false;
-  std::string param = "tutte", boundary = "circle", pack = "horizon", layout;
+  std::string param = "tutte", boundary = "ellipse", pack = "horizon", layout;
   int resolution = diskify::PackOptions{}.resolution;
   double padding = diskify::PackOptions{}.padding;
 };

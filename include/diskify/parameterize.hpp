@@ -20,22 +20,28 @@ enum class ParamMethod {
 
 enum class BoundaryShape {
   circle,  ///< unit circle by arc length (strictly convex: no collapsed triangles)
-  square   ///< perimeter of [0,1]^2 by arc length; triangles with all corners on one side collapse
+  square,  ///< perimeter of [0,1]^2 by arc length; triangles with all corners on one side collapse
+  ellipse  ///< the default: an ellipse with the chart's length-to-width ratio (edge-path
+           ///< length between the two boundary vertices farthest apart, over twice the largest
+           ///< distance from that path; clamped to [1, 8]), its two ends on the major axis and
+           ///< each boundary arc between them on one half by arc length. Strictly convex: no
+           ///< collapsed triangles. Measured on the shared meshes against the circle: lower area
+           ///< and angle distortion and slightly higher packing utilization (BENCHMARKS.md)
 };
 
 /// "tutte", "mvc", "harmonic", "lscm", "arap".
 const char* to_string(ParamMethod method);
 /// Inverse of to_string(ParamMethod); throws diskify::Error(invalid_option) naming the value.
 ParamMethod parse_param_method(const std::string& name);
-/// "circle", "square".
+/// "circle", "square", "ellipse".
 const char* to_string(BoundaryShape shape);
 /// Inverse of to_string(BoundaryShape); throws diskify::Error(invalid_option) naming the value.
 BoundaryShape parse_boundary_shape(const std::string& name);
 
 struct ParameterizeOptions {
-  ParamMethod method = ParamMethod::tutte;         ///< per-chart method
-  BoundaryShape boundary = BoundaryShape::circle;  ///< fixed boundary of tutte, mvc, harmonic
-                                                   ///< (lscm and arap have free boundaries)
+  ParamMethod method = ParamMethod::tutte;          ///< per-chart method
+  BoundaryShape boundary = BoundaryShape::ellipse;  ///< fixed boundary of tutte, mvc, harmonic
+                                                    ///< (lscm and arap have free boundaries)
   int arap_iterations = 10;       ///< maximum local/global iterations per chart (>= 0)
   double arap_tolerance = 0.0;    ///< stop once the relative ARAP energy decrease of an iteration
                                   ///< is below this (>= 0); 0 = always run arap_iterations
@@ -65,9 +71,10 @@ struct ParameterizeResult {
 /// diskify::Error(topology). Throws Error(invalid_option) for arap_iterations < 0 or a negative
 /// or non-finite arap_tolerance. Never writes NaN or infinite coordinates.
 ///
-/// Chart scale: tutte, mvc and harmonic charts lie in the unit disk (circle) or [0,1]^2
-/// (square); lscm and arap charts are in the mesh's units (lscm pins two boundary vertices at
-/// their 3D distance; arap starts from the mvc map scaled to the chart's 3D area).
+/// Chart scale: tutte, mvc and harmonic charts lie in the unit disk (circle, and ellipse: major
+/// semi-axis 1) or [0,1]^2 (square); lscm and arap charts are in the mesh's units (lscm pins two
+/// boundary vertices at their 3D distance; arap starts from the mvc map scaled to the chart's 3D
+/// area).
 ///
 /// Per method (boundary vertices by arc length, as parameterize_tutte):
 /// - tutte: uniform Laplacian, sparse Cholesky. Square boundary: the corners are the boundary
@@ -84,7 +91,8 @@ struct ParameterizeResult {
 ///   equations with sparse LDLT; pins the boundary vertex farthest from the first boundary
 ///   vertex at (0, 0) and the one farthest from it at (d, 0). Triangle areas are floored as for
 ///   harmonic. Flips are counted, not repaired.
-/// - arap: local/global (Liu et al. 2008) from the mvc map with a circle boundary, cotangent
+/// - arap: local/global (Liu et al. 2008) from the mvc map with the ellipse boundary when
+///   options.boundary is ellipse, else the circle (never the square), cotangent
 ///   Laplacian factored once per chart (one vertex pinned); a global step that makes a
 ///   positive triangle non-positive is halved toward the previous UVs (up to 10 times, else the
 ///   chart stops at its previous UVs), so arap adds no flips to its bijective start.
