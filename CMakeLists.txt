@@ -40,6 +40,7 @@ add_library(diskify STATIC
   lib/cut.cpp
   lib/metrics.cpp
   lib/export.cpp
+  lib/render.cpp
 )
 add_library(diskify::diskify ALIAS diskify)
 target_include_directories(diskify PUBLIC

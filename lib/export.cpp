@@ -376,11 +376,13 @@ void write_svg(const std::string& path, const UvMesh& mesh, const LayoutOptions&
   });
 }
 
-void write_png(const std::string& path, const UvMesh& mesh, const LayoutOptions& options) {
+void write_layout_png(const std::string& path, const UvMesh& mesh, const LayoutOptions& options) {
   const int n = options.size;
-  std::vector<std::uint8_t> image(static_cast<std::size_t>(n) * n * 3, 255);
+  Image image;
+  image.width = image.height = n;
+  image.rgb.assign(static_cast<std::size_t>(n) * n * 3, 255);
   auto pixel = [&](int x, int y) {  // y from the top row
-    return image.data() + (static_cast<std::size_t>(y) * n + x) * 3;
+    return image.rgb.data() + (static_cast<std::size_t>(y) * n + x) * 3;
   };
   // Pixel (x, y) covers u in [x, x + 1) / n, v in [n - 1 - y, n - y) / n.
   auto to_pixels = [&](const Vec2& q) { return Vec2(q[0] * n, (1.0 - q[1]) * n); };
@@ -436,19 +438,29 @@ void write_png(const std::string& path, const UvMesh& mesh, const LayoutOptions&
     for (std::uint8_t* q : {pixel(i, 0), pixel(i, n - 1), pixel(0, i), pixel(n - 1, i)})
       std::fill(q, q + 3, std::uint8_t(0));
 
+  write_png(path, image);
+}
+
+}  // namespace
+
+void write_png(const std::string& path, const Image& image) {
+  if (image.width < 1 || image.height < 1 ||
+      image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3)
+    fail(ErrorCode::invalid_input, path,
+         "image of " + std::to_string(image.width) + " x " + std::to_string(image.height) +
+             " pixels has " + std::to_string(image.rgb.size()) + " bytes");
   std::string png;
   auto sink = [](void* context, void* data, int size) {
     static_cast<std::string*>(context)->append(static_cast<const char*>(data),
                                                static_cast<std::size_t>(size));
   };
-  if (!stbi_write_png_to_func(sink, &png, n, n, 3, image.data(), n * 3))
+  if (!stbi_write_png_to_func(sink, &png, image.width, image.height, 3, image.rgb.data(),
+                              image.width * 3))
     fail(ErrorCode::io, path, "PNG encoding failed");
   write_file_atomically(path, [&](std::ostream& out) {
     out.write(png.data(), static_cast<std::streamsize>(png.size()));
   });
 }
-
-}  // namespace
 
 SplitMesh split_at_seams(const UvMesh& mesh) {
   validate("UV mesh", mesh);
@@ -509,7 +521,7 @@ void write_uv_layout(const std::string& path, const UvMesh& mesh, const LayoutOp
   if (ext == ".svg")
     write_svg(path, mesh, options);
   else
-    write_png(path, mesh, options);
+    write_layout_png(path, mesh, options);
 }
 
 void write_result(const std::string& path, const UvMesh& mesh) {

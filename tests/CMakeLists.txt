@@ -12,6 +12,7 @@ add_executable(diskify_tests
   test_metrics.cpp
   test_pack.cpp
   test_export.cpp
+  test_render.cpp
   test_shared_meshes.cpp
   test_batch.cpp
 )

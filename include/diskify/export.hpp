@@ -67,6 +67,17 @@ struct LayoutOptions {
 void write_uv_layout(const std::string& path, const UvMesh& mesh,
                      const LayoutOptions& options = {});
 
+/// An 8-bit RGB picture, rows from the top.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;  ///< width * height * 3 bytes
+};
+
+/// Writes an image as an 8-bit RGB PNG (stb_image_write), atomically (write_file_atomically).
+/// Throws diskify::Error(invalid_input) for an image whose size does not match its bytes and
+/// Error(io) when encoding or writing fails.
+void write_png(const std::string& path, const Image& image);
+
 /// Writes a result in the format its extension names (case-insensitive): `.obj`
 /// (write_uv_obj), `.gltf` / `.glb` (write_gltf), `.ply` (write_ply_uv, per-vertex UVs, ascii).
 /// Any other extension throws diskify::Error(invalid_option) naming it.
