@@ -131,6 +131,26 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
       ->check(CLI::Range(0.0, 1024.0))
       ->capture_default_str();
   app.add_option("--layout", a.layout, "also draw the UV layout to FILE.svg or FILE.png");
+  app.add_option("--render", a.render,
+                 "also render the mesh in 3D colored by chart (the segmentation picture) to "
+                 "FILE.png");
+  app.add_option("--checker", a.checker,
+                 "also render the mesh in 3D with a 16x16 checkerboard texture over the UV "
+                 "square (shows the unwrapping's stretch) to FILE.png");
+  app.add_option("--picture-size", a.picture_size,
+                 "side in pixels of the --layout, --render and --checker pictures")
+      ->check(CLI::Range(16, 8192))
+      ->capture_default_str();
+  app.add_option("--azimuth", a.azimuth,
+                 "view of --render/--checker: degrees about the vertical +y axis (0 = looking "
+                 "along -z)")
+      ->capture_default_str();
+  app.add_option("--elevation", a.elevation,
+                 "view of --render/--checker: degrees above the horizontal, -90..90")
+      ->check(CLI::Range(-90.0, 90.0))
+      ->capture_default_str();
+  app.add_flag("--metrics", a.metrics,
+               "also score the result with diskify-eval's metrics (report field \"metrics\")");
 }
 
 AtlasOptions atlas_options(const CommonArgs& a) {
@@ -155,12 +175,40 @@ void ensure_parent_folder(const std::string& path) {
 diskify::UvMesh write_outputs(Run& run, const CommonArgs& a, const std::string& output) {
   ensure_parent_folder(output);
   if (!a.report.empty()) ensure_parent_folder(a.report);
-  if (!a.layout.empty()) ensure_parent_folder(a.layout);
+  for (const std::string* p : {&a.layout, &a.render, &a.checker})
+    if (!p->empty()) ensure_parent_folder(*p);
   diskify::UvMesh uv =
       diskify::make_uv_mesh(run.soup, run.repaired.mesh, run.repaired.first_triangle);
   diskify::write_result(output, uv);
-  if (!a.layout.empty()) diskify::write_uv_layout(a.layout, uv);
+  if (!a.layout.empty()) {
+    diskify::LayoutOptions o;
+    o.size = a.picture_size;
+    diskify::write_uv_layout(a.layout, uv, o);
+  }
+  diskify::RenderOptions view;
+  view.size = a.picture_size;
+  view.azimuth = a.azimuth;
+  view.elevation = a.elevation;
+  if (!a.render.empty()) {
+    view.mode = diskify::RenderMode::regions;
+    diskify::write_render(a.render, uv, view);
+  }
+  if (!a.checker.empty()) {
+    view.mode = diskify::RenderMode::checker;
+    diskify::write_render(a.checker, uv, view);
+  }
   return uv;
+}
+
+void add_common_report(nlohmann::json& report, Run& run, const CommonArgs& a,
+                       const diskify::UvMesh& uv) {
+  if (!a.layout.empty()) report["outputs"]["layout"] = a.layout;
+  if (!a.render.empty()) report["outputs"]["render"] = a.render;
+  if (!a.checker.empty()) report["outputs"]["checker"] = a.checker;
+  if (a.metrics) {
+    Stopwatch w(run.seconds, "evaluate");
+    report["metrics"] = metrics_json(diskify::evaluate(run.soup, uv));
+  }
 }
 
 nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {

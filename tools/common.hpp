@@ -18,6 +18,7 @@
 #include "diskify/metrics.hpp"
 #include "diskify/pack.hpp"
 #include "diskify/parameterize.hpp"
+#include "diskify/render.hpp"
 #include "diskify/repair.hpp"
 #include "diskify/segment.hpp"
 
@@ -91,6 +92,10 @@ struct CommonArgs {
   std::string param = "tutte", boundary = "circle", pack = "horizon", layout;
   int resolution = diskify::PackOptions{}.resolution;
   double padding = diskify::PackOptions{}.padding;
+  std::string render, checker;  ///< 3D pictures: by region, with a checker texture
+  int picture_size = diskify::LayoutOptions{}.size;  ///< side of every picture
+  double azimuth = diskify::RenderOptions{}.azimuth, elevation = diskify::RenderOptions{}.elevation;
+  bool metrics = false;  ///< add diskify-eval's metrics to the report
 };
 
 /// Declares the shared options on `app`; `default_output` describes the -o default.
@@ -100,9 +105,16 @@ void add_common_options(CLI::App& app, CommonArgs& args, const std::string& defa
 AtlasOptions atlas_options(const CommonArgs& args);
 
 /// Writes the result's files common to the tools: the mesh (format by the extension of
-/// args.output: .obj .gltf .glb .ply) and, if asked, the UV layout picture, creating missing
-/// folders for the outputs. Returns the UvMesh.
+/// args.output: .obj .gltf .glb .ply) and, if asked, the UV layout picture and the two 3D
+/// renderings (--render, --checker), creating missing folders for the outputs. Returns the
+/// UvMesh.
 diskify::UvMesh write_outputs(Run& run, const CommonArgs& args, const std::string& output);
+
+/// The report fields the shared arguments add: the pictures under "outputs" (layout, render,
+/// checker, when asked for) and, with --metrics, "metrics" (metrics_json of diskify::evaluate on
+/// the written UvMesh against the input, timed as run.seconds "evaluate").
+void add_common_report(nlohmann::json& report, Run& run, const CommonArgs& args,
+                       const diskify::UvMesh& uv);
 
 /// Creates the folder `path` goes into, if missing; throws Error(io) if it cannot.
 void ensure_parent_folder(const std::string& path);

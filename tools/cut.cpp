@@ -31,10 +31,11 @@ int run(const tools::CommonArgs& a, const CutArgs& cut_args) {
   tools::Run run =
       tools::run_pipeline(a.input, tools::Pipeline::cut, o, tools::atlas_options(a), progress);
   diskify::Mesh& mesh = run.repaired.mesh;
+  diskify::UvMesh uv;
   {
     progress("write");
     tools::Stopwatch w(run.seconds, "write");
-    tools::write_outputs(run, a, output);
+    uv = tools::write_outputs(run, a, output);
     diskify::write_cut_polylines(polylines, run.soup, mesh);
   }
   const auto& c = run.cut;
@@ -67,6 +68,7 @@ int run(const tools::CommonArgs& a, const CutArgs& cut_args) {
               {"cut_length_normalized", c.graph.cut_length / sqrt_area},
               {"disks", c.components}};
   j.update(tools::atlas_json(run, a));
+  tools::add_common_report(j, run, a, uv);
   j["seconds"] = tools::seconds_json(run.seconds);
   diskify::write_file_atomically(report, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
 

@@ -23,10 +23,11 @@ int run(const tools::CommonArgs& a) {
   tools::Run run =
       tools::run_pipeline(a.input, tools::Pipeline::segment, co, tools::atlas_options(a), progress);
   diskify::Mesh& mesh = run.repaired.mesh;
+  diskify::UvMesh uv;
   {
     progress("write");
     tools::Stopwatch w(run.seconds, "write");
-    tools::write_outputs(run, a, output);
+    uv = tools::write_outputs(run, a, output);
     diskify::write_region_ids(base + ".regions.txt", run.soup, mesh, run.repaired.first_triangle);
     diskify::write_region_ply(base + ".regions.ply", run.soup, mesh, run.repaired.first_triangle);
   }
@@ -55,6 +56,7 @@ int run(const tools::CommonArgs& a) {
                        {"regions", s.regions}};
   j["regions"] = tools::region_statistics(mesh, s.regions);
   j.update(tools::atlas_json(run, a));
+  tools::add_common_report(j, run, a, uv);
   j["seconds"] = tools::seconds_json(run.seconds);
   diskify::write_file_atomically(report, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
 
