@@ -16,7 +16,7 @@ add_executable(diskify_tests
   test_shared_meshes.cpp
   test_batch.cpp
 )
-target_link_libraries(diskify_tests PRIVATE diskify::diskify doctest::doctest TinyGLTF::TinyGLTF ${DISKIFY_STB_LIBRARY})
+target_link_libraries(diskify_tests PRIVATE diskify::diskify diskify_tools_common doctest::doctest TinyGLTF::TinyGLTF ${DISKIFY_STB_LIBRARY})
 target_include_directories(diskify_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 diskify_set_warnings(diskify_tests)
 target_compile_definitions(diskify_tests PRIVATE

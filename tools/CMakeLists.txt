@@ -2,7 +2,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
 # Pipeline runners and report helpers shared by the tools.
-add_library(diskify_tools_common STATIC common.cpp)
+add_library(diskify_tools_common STATIC common.cpp gallery.cpp)
 target_link_libraries(diskify_tools_common PUBLIC diskify::diskify nlohmann_json::nlohmann_json
   CLI11::CLI11)
 target_include_directories(diskify_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -24,6 +24,7 @@
 
 #include "common.hpp"
 #include "diskify/error.hpp"
+#include "gallery.hpp"
 
 namespace {
 
@@ -71,12 +72,14 @@ int main(int argc, char** argv) {
       "diskify-batch: run diskify-segment or diskify-cut over many meshes, one isolated process "
       "per mesh. A mesh that fails, crashes, runs out of memory or time is recorded and the batch "
       "goes on. Results go to OUTDIR/<name>.obj (+ the tool's other files) and one JSON line per "
-      "mesh to OUTDIR/batch.jsonl; a rerun skips meshes whose report already exists."};
+      "mesh to OUTDIR/batch.jsonl; a rerun skips meshes whose report already exists. With "
+      "--gallery, every mesh also gets pictures and OUTDIR/index.html shows them all."};
   std::vector<std::string> inputs, tool_args;
   std::string outdir, tool = "segment", shard = "0/1";
   int jobs = 1;
   double timeout = 600.0, memory_mb = 0.0;
-  bool force = false, quiet = false;
+  bool force = false, quiet = false, gallery = false;
+  int gallery_size = 384;
   app.add_option("INPUTS", inputs,
                  "mesh files, folders (every .obj .off .ply .stl inside) and manifests (.txt, "
                  ".tsv or .csv with a mesh path per line)")
@@ -100,6 +103,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--force", force, "rerun meshes that already have a report");
   app.add_flag("-q,--quiet", quiet, "no progress lines");
+  app.add_flag("--gallery", gallery,
+               "each mesh also writes <name>.layout.png, <name>.regions.png and "
+               "<name>.checker.png and its metrics (--metrics); at the end OUTDIR/index.html "
+               "shows every mesh of the run (also the ones a resume skipped), failures with "
+               "their error");
+  app.add_option("--gallery-size", gallery_size, "side in pixels of the gallery's pictures")
+      ->check(CLI::Range(16, 8192))
+      ->capture_default_str();
   app.add_option("--tool-args", tool_args,
                  "extra arguments for the tool, e.g. --tool-args=--metric --tool-args=isophotic")
       ->allow_extra_args(false);
@@ -159,6 +170,10 @@ int main(int argc, char** argv) {
       const std::string log = out + ".log";
       std::vector<std::string> args = {exe,          all[i],     "-q",         "-o",
                                        out + ".obj", "--report", out + ".json"};
+      if (gallery)
+        args.insert(args.end(), {"--layout", out + ".layout.png", "--render", out + ".regions.png",
+                                 "--checker", out + ".checker.png", "--picture-size",
+                                 std::to_string(gallery_size), "--metrics"});
       args.insert(args.end(), tool_args.begin(), tool_args.end());
       const pid_t pid = fork();
       if (pid < 0) throw diskify::Error(diskify::ErrorCode::internal, "fork failed");
@@ -252,6 +267,12 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "[diskify-batch] shard %zu/%zu: %zu run, %zu failed, %zu skipped\n",
                  shard_index, shard_count, todo.size(), failures, skipped);
+    if (gallery) {
+      std::vector<std::string> names;
+      for (std::size_t i : mine) names.push_back(all_names[i]);
+      const std::string page = tools::write_gallery(outdir, names);
+      if (!quiet) std::fprintf(stderr, "[diskify-batch] gallery: %s\n", page.c_str());
+    }
     return failures == 0 ? 0 : 3;
   });
 }
