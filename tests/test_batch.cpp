@@ -179,6 +179,9 @@ TEST_CASE("diskify-batch --gallery: pictures per mesh and an index.html listing 
     CHECK(s != std::string::npos);
   };
   check_page();
+  // The gallery names the pictures: the same options through --tool-args are refused up front.
+  CHECK(run_batch(args + " --tool-args=--picture-size --tool-args=64") == 1);
+  CHECK(lines(out / "batch.jsonl").size() == 3);
   // Resume: only the broken mesh runs again; the page still shows all three.
   fs::remove(out / "index.html");
   CHECK(run_batch(args) == 3);

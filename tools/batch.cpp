@@ -131,6 +131,17 @@ int main(int argc, char** argv) {
         throw diskify::Error(diskify::ErrorCode::invalid_option,
                              "--shard: expected I/N with 0 <= I < N, got '" + shard + "'");
     }
+    // --gallery names the pictures itself; the tools refuse an option given twice.
+    bool tool_metrics = false;
+    for (const auto& arg : tool_args) {
+      const std::string option = arg.substr(0, arg.find('='));
+      tool_metrics = tool_metrics || option == "--metrics";
+      if (gallery && (option == "--layout" || option == "--render" || option == "--checker" ||
+                      option == "--picture-size"))
+        throw diskify::Error(
+            diskify::ErrorCode::invalid_option,
+            "--tool-args: " + option + " is set by --gallery (use --gallery-size for the size)");
+    }
     const std::vector<std::string> all = tools::collect_mesh_files(inputs);
     if (all.empty()) throw diskify::Error(diskify::ErrorCode::io, "no mesh files found");
     const std::vector<std::string> all_names = output_names(all);
@@ -170,10 +181,12 @@ int main(int argc, char** argv) {
       const std::string log = out + ".log";
       std::vector<std::string> args = {exe,          all[i],     "-q",         "-o",
                                        out + ".obj", "--report", out + ".json"};
-      if (gallery)
-        args.insert(args.end(), {"--layout", out + ".layout.png", "--render", out + ".regions.png",
-                                 "--checker", out + ".checker.png", "--picture-size",
-                                 std::to_string(gallery_size), "--metrics"});
+      if (gallery) {
+        args.insert(args.end(),
+                    {"--layout", out + ".layout.png", "--render", out + ".regions.png", "--checker",
+                     out + ".checker.png", "--picture-size", std::to_string(gallery_size)});
+        if (!tool_metrics) args.push_back("--metrics");
+      }
       args.insert(args.end(), tool_args.begin(), tool_args.end());
       const pid_t pid = fork();
       if (pid < 0) throw diskify::Error(diskify::ErrorCode::internal, "fork failed");

@@ -1,6 +1,7 @@
 #include "gallery.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -41,14 +42,15 @@ void row(std::string& out, const char* label, double x, const char* pattern, dou
   out += "</td></tr>\n";
 }
 
-void picture(std::string& out, const std::string& file, const char* caption) {
+void picture(std::string& out, const std::string& file, const char* caption,
+             const std::string& name) {
   out += "<figure>";
   if (file.empty()) {
     out += "<div class=\"none\">no picture</div>";
   } else {
     const std::string href = url_escape(file);
     out += "<a href=\"" + href + "\"><img src=\"" + href + "\" alt=\"" + caption + " of " +
-           html_escape(file) + "\" loading=\"lazy\"></a>";
+           html_escape(name) + "\" loading=\"lazy\"></a>";
   }
   out += "<figcaption>";
   out += caption;
@@ -164,9 +166,9 @@ std::string gallery_html(std::vector<GalleryEntry> entries, const std::string& t
     row(table, "seconds", e.seconds >= 0.0 ? e.seconds : std::nan(""), "%.2f");
     if (!table.empty()) out += "<table>\n" + table + "</table>\n";
     out += "<div class=\"pictures\">";
-    picture(out, e.layout, "UV layout");
-    picture(out, e.regions, "regions");
-    picture(out, e.checker, "checker");
+    picture(out, e.layout, "UV layout", e.name);
+    picture(out, e.regions, "regions", e.name);
+    picture(out, e.checker, "checker", e.name);
     out += "</div>\n</section>\n";
   }
   out += "</div>\n</body>\n</html>\n";
