@@ -7,8 +7,11 @@
 #include "diskify/render.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "diskify/error.hpp"
 

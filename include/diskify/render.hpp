@@ -19,7 +19,7 @@ enum class RenderMode {
 };
 
 struct RenderOptions {
-  int size = 512;  ///< picture side in pixels (square), 16 .. 8192
+  int size = 512;  ///< picture side in pixels (square), 16 .. 8192; memory ~12 bytes per pixel
   /// Camera direction, in degrees. The camera looks at the bounding box centre from the
   /// direction (cos(el) sin(az), sin(el), cos(el) cos(az)): +y is up on screen, azimuth 0 and
   /// elevation 0 look along -z (the xy-plane head-on, x to the right), azimuth turns the camera
