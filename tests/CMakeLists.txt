@@ -14,8 +14,9 @@ add_executable(diskify_tests
   test_export.cpp
   test_shared_meshes.cpp
   test_batch.cpp
+  test_plot.cpp
 )
-target_link_libraries(diskify_tests PRIVATE diskify::diskify doctest::doctest TinyGLTF::TinyGLTF ${DISKIFY_STB_LIBRARY})
+target_link_libraries(diskify_tests PRIVATE diskify::diskify diskify_tools_common doctest::doctest TinyGLTF::TinyGLTF ${DISKIFY_STB_LIBRARY})
 target_include_directories(diskify_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 diskify_set_warnings(diskify_tests)
 target_compile_definitions(diskify_tests PRIVATE
@@ -24,8 +25,9 @@ target_compile_definitions(diskify_tests PRIVATE
   DISKIFY_CUT_TOOL="$<TARGET_FILE:diskify-cut>"
   DISKIFY_EVAL_TOOL="$<TARGET_FILE:diskify-eval>"
   DISKIFY_BATCH_TOOL="$<TARGET_FILE:diskify-batch>"
-  DISKIFY_BENCH_TOOL="$<TARGET_FILE:diskify-bench>")
-add_dependencies(diskify_tests diskify-segment diskify-cut diskify-eval diskify-batch diskify-bench)
+  DISKIFY_BENCH_TOOL="$<TARGET_FILE:diskify-bench>"
+  DISKIFY_PLOT_TOOL="$<TARGET_FILE:diskify-plot>")
+add_dependencies(diskify_tests diskify-segment diskify-cut diskify-eval diskify-batch diskify-bench diskify-plot)
 
 # One CTest test per doctest TEST_CASE.
 include(${doctest_DIR}/doctest.cmake)
