@@ -183,8 +183,16 @@ TEST_CASE("plot: missing columns and nothing to plot are errors") {
   o.stages = tools::parse_plot_stages("voronoi");
   CHECK(tools::collect_plot_data({table("mesh,triangles,status,voronoi\nx,10,ok,0.1\n")}, o)
             .series.size() == 1);
-  CHECK_THROWS_AS(
+  CHECK_THROWS_WITH_AS(
       tools::collect_plot_data({table("mesh,triangles,status,voronoi\nx,10,failed,0.1\n")}, o),
+      "nothing to plot: no row with status ok and positive seconds (1 rows whose status is not "
+      "ok, 0 of the other pipeline)",
+      diskify::Error);
+  o.pipeline = tools::PlotPipeline::cut;  // a segment row only
+  CHECK_THROWS_WITH_AS(
+      tools::collect_plot_data({table("mesh,triangles,status,voronoi\nx,10,ok,0.1\n")}, o),
+      "nothing to plot: no row with status ok and positive seconds (0 rows whose status is not "
+      "ok, 1 of the other pipeline)",
       diskify::Error);
 }
 

@@ -311,7 +311,8 @@ PlotData collect_plot_data(const std::vector<CsvTable>& tables, const PlotDataOp
   if (data.series.empty())
     throw Error(ErrorCode::invalid_input,
                 "nothing to plot: no row with status ok and positive seconds (" +
-                    std::to_string(data.skipped_rows) + " rows skipped)");
+                    std::to_string(data.skipped_rows) + " rows whose status is not ok, " +
+                    std::to_string(data.other_pipeline_rows) + " of the other pipeline)");
   return data;
 }
 
