@@ -1,4 +1,5 @@
-// diskify-plot: CSV reading, series and skipped rows, decade ticks, the SVG, the tool's errors.
+// diskify-plot: CSV reading, series and skipped rows, decade ticks, the SVG and the PNG, the
+// tool's errors.
 #include <doctest/doctest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -196,7 +197,39 @@ TEST_CASE("plot: missing columns and nothing to plot are errors") {
       diskify::Error);
 }
 
-TEST_CASE("diskify-plot: writes the SVG; errors are one line and leave no file") {
+TEST_CASE("plot: the PNG drawing has the scaled size, a white margin and the series colours") {
+  const std::string csv = std::string(kHeader) + row("a.obj", 0, 1000, kSeg) +
+                          row("a.obj", 1, 4000, kSeg) + row("b.obj", 0, 2000, kSeg);
+  const tools::PlotData data = tools::collect_plot_data({table(csv)}, {});
+  tools::SvgOptions o;
+  o.width = 400;
+  o.height = 300;
+  o.title = "T";
+  const tools::Raster r = tools::rasterize_plot(data, o, 2);
+  REQUIRE(r.width == 800);
+  REQUIRE(r.height == 600);
+  REQUIRE(r.rgb.size() == std::size_t(800 * 600 * 3));
+  auto pixel = [&](int x, int y) {
+    const unsigned char* p = &r.rgb[(std::size_t(y) * 800 + std::size_t(x)) * 3];
+    return (int(p[0]) << 16) | (int(p[1]) << 8) | int(p[2]);
+  };
+  CHECK(pixel(0, 0) == 0xffffff);
+  CHECK(pixel(799, 599) == 0xffffff);
+  // Every series' colour is somewhere (lines, markers and the legend); black is the total.
+  for (std::size_t i = 0; i < data.series.size(); ++i) {
+    const int want = std::stoi(tools::series_color(data, i).substr(1), nullptr, 16);
+    std::size_t n = 0;
+    for (int y = 0; y < 600; ++y)
+      for (int x = 0; x < 800; ++x) n += pixel(x, y) == want ? 1 : 0;
+    CHECK_MESSAGE(n > 20, data.series[i].stage.name);
+  }
+  const std::vector<unsigned char> png = tools::encode_png(r);
+  REQUIRE(png.size() > 8);
+  CHECK(std::string(png.begin(), png.begin() + 8) == "\x89PNG\r\n\x1a\n");
+  CHECK_THROWS_AS(tools::rasterize_plot(data, o, 0), diskify::Error);
+}
+
+TEST_CASE("diskify-plot: writes the SVG and the PNG; errors are one line and leave no file") {
   const fs::path dir = fs::temp_directory_path() / ("diskify-plot-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -214,6 +247,19 @@ TEST_CASE("diskify-plot: writes the SVG; errors are one line and leave no file")
     CHECK(s.str().find("T &lt;1&gt;") != std::string::npos);
     CHECK(s.str().find("</svg>") != std::string::npos);
   }
+
+  const fs::path png = dir / "out.png";
+  CHECK(run_plot("'" + csv.string() + "' -q -o '" + png.string() + "' --width 400 --height 300",
+                 &err) == 0);
+  {
+    std::ifstream in(png, std::ios::binary);
+    std::string magic(8, '\0');
+    in.read(&magic[0], 8);
+    CHECK(magic == "\x89PNG\r\n\x1a\n");
+  }
+  CHECK(run_plot("'" + csv.string() + "' -o '" + (dir / "out.txt").string() + "'", &err) == 1);
+  CHECK(err.find("must end in .svg or .png") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "out.txt"));
 
   const fs::path bad = dir / "bad.csv", none = dir / "none.svg";
   std::ofstream(bad) << "mesh,status\nx,ok\n";

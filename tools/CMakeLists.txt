@@ -2,9 +2,9 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
 # Pipeline runners and report helpers shared by the tools.
-add_library(diskify_tools_common STATIC common.cpp plot_svg.cpp)
+add_library(diskify_tools_common STATIC common.cpp plot_svg.cpp plot_png.cpp)
 target_link_libraries(diskify_tools_common PUBLIC diskify::diskify nlohmann_json::nlohmann_json
-  CLI11::CLI11)
+  CLI11::CLI11 ${DISKIFY_STB_LIBRARY})
 target_include_directories(diskify_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 diskify_set_warnings(diskify_tools_common)
 

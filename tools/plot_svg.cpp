@@ -95,12 +95,6 @@ int floor_decade(double v) {
 const char* const kColors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b",
                                "#e377c2", "#7f7f7f", "#bcbd22", "#17becf", "#aec7e8", "#ffbb78"};
 
-/// The colour of series `i`: black for the total, the palette in order for the others.
-std::string series_color(const PlotData& data, std::size_t i) {
-  if (data.series[i].stage.name == "total") return "#000000";
-  return kColors[i % (sizeof kColors / sizeof *kColors)];
-}
-
 /// One marker of `shape` (0..5) centred at (x, y).
 std::string marker(int shape, double x, double y, const std::string& fill) {
   const double r = 3.5;
@@ -358,10 +352,10 @@ double loglog_slope(const std::vector<PlotPoint>& points) {
   return sxx > 1e-12 ? sxy / sxx : std::nan("");
 }
 
-SvgPlot render_svg(const PlotData& data, const SvgOptions& options) {
+PlotFrame make_frame(const PlotData& data, const SvgOptions& options) {
   if (options.width < 300 || options.height < 200)
     throw Error(ErrorCode::invalid_option, "the plot needs at least 300 x 200 pixels");
-  SvgPlot plot;
+  PlotFrame f;
   double xmin = INFINITY, xmax = 0, ymin = INFINITY, ymax = 0;
   for (const auto& s : data.series)
     for (const auto& p : s.points) {
@@ -371,15 +365,45 @@ SvgPlot render_svg(const PlotData& data, const SvgOptions& options) {
       ymax = std::max(ymax, p.seconds);
     }
   if (!(xmax > 0)) throw Error(ErrorCode::invalid_input, "nothing to plot");
-  plot.x_decades = decade_range(xmin, xmax);
-  plot.y_decades = decade_range(ymin, ymax);
-  const double xlo = plot.x_decades.front(), xhi = plot.x_decades.back();
-  const double ylo = plot.y_decades.front(), yhi = plot.y_decades.back();
+  f.x_decades = decade_range(xmin, xmax);
+  f.y_decades = decade_range(ymin, ymax);
+  f.width = options.width;
+  f.height = options.height;
+  f.right = f.width - 230;  // the legend's column
+  f.bottom = f.height - 55;
+  // O(n) reference: the median seconds per triangle of the last series (total when drawn).
+  std::vector<double> per_triangle;
+  for (const auto& p : data.series.back().points) per_triangle.push_back(p.seconds / p.triangles);
+  std::nth_element(per_triangle.begin(), per_triangle.begin() + per_triangle.size() / 2,
+                   per_triangle.end());
+  f.reference = per_triangle[per_triangle.size() / 2];
+  return f;
+}
 
-  const double W = options.width, H = options.height;
-  const double legend_w = 230, left = 70, right = W - legend_w, top = 50, bottom = H - 55;
-  auto px = [&](double x) { return left + (std::log10(x) - xlo) / (xhi - xlo) * (right - left); };
-  auto py = [&](double y) { return bottom - (std::log10(y) - ylo) / (yhi - ylo) * (bottom - top); };
+double PlotFrame::px(double x) const {
+  const double lo = x_decades.front(), hi = x_decades.back();
+  return left + (std::log10(x) - lo) / (hi - lo) * (right - left);
+}
+
+double PlotFrame::py(double y) const {
+  const double lo = y_decades.front(), hi = y_decades.back();
+  return bottom - (std::log10(y) - lo) / (hi - lo) * (bottom - top);
+}
+
+std::string series_color(const PlotData& data, std::size_t i) {
+  if (data.series[i].stage.name == "total") return "#000000";
+  return kColors[i % (sizeof kColors / sizeof *kColors)];
+}
+
+SvgPlot render_svg(const PlotData& data, const SvgOptions& options) {
+  const PlotFrame f = make_frame(data, options);
+  SvgPlot plot;
+  plot.x_decades = f.x_decades;
+  plot.y_decades = f.y_decades;
+  const double W = f.width, H = f.height, left = f.left, right = f.right, top = f.top,
+               bottom = f.bottom;
+  auto px = [&](double x) { return f.px(x); };
+  auto py = [&](double y) { return f.py(y); };
 
   std::ostringstream s;
   s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -430,14 +454,9 @@ SvgPlot render_svg(const PlotData& data, const SvgOptions& options) {
     << "<text transform=\"translate(18," << fmt((top + bottom) / 2)
     << ") rotate(-90)\" text-anchor=\"middle\">seconds</text>\n";
 
-  // O(n) reference through the median seconds per triangle of the last series (total when
-  // drawn), over the whole x range.
+  // O(n) reference over the whole x range.
   const PlotSeries& ref = data.series.back();
-  std::vector<double> per_triangle;
-  for (const auto& p : ref.points) per_triangle.push_back(p.seconds / p.triangles);
-  std::nth_element(per_triangle.begin(), per_triangle.begin() + per_triangle.size() / 2,
-                   per_triangle.end());
-  const double c = per_triangle[per_triangle.size() / 2];
+  const double c = f.reference, xlo = f.x_decades.front(), xhi = f.x_decades.back();
   const double rx0 = std::pow(10.0, xlo), rx1 = std::pow(10.0, xhi);
   s << "<line class=\"reference\" clip-path=\"url(#area)\" x1=\"" << fmt(px(rx0)) << "\" y1=\""
     << fmt(py(c * rx0)) << "\" x2=\"" << fmt(px(rx1)) << "\" y2=\"" << fmt(py(c * rx1))

@@ -2,7 +2,7 @@
 /// \file plot_svg.hpp
 /// diskify-plot's parts, testable without running the tool: reading diskify-bench CSV files,
 /// choosing the points of each stage series, and drawing them as a log-log SVG plot
-/// (seconds against triangles).
+/// (seconds against triangles), or as a PNG of the same drawing (plot_png.cpp).
 
 #include <cstddef>
 #include <istream>
@@ -91,6 +91,20 @@ struct SvgOptions {
   int width = 900, height = 600;
 };
 
+/// Where things go: the decades, the plot area in pixels (the legend is to its right), the
+/// slope-1 reference's seconds per triangle. Shared by the SVG and the PNG drawings.
+struct PlotFrame {
+  std::vector<int> x_decades, y_decades;
+  double width = 0, height = 0, left = 70, right = 0, top = 50, bottom = 0;
+  double reference = 0;               ///< median seconds per triangle of the last series
+  double px(double triangles) const;  ///< pixel column of a triangle count
+  double py(double seconds) const;    ///< pixel row of a number of seconds
+};
+PlotFrame make_frame(const PlotData& data, const SvgOptions& options);
+
+/// Colour of series `i` ("#rrggbb"): black for the total, a fixed palette for the others.
+std::string series_color(const PlotData& data, std::size_t i);
+
 struct SvgPlot {
   std::string svg;
   std::size_t polylines = 0;  ///< data lines (groups with two or more points, per series)
@@ -102,5 +116,19 @@ struct SvgPlot {
 /// marker shape per group (mesh), lines joining the points of a group, a dashed O(n) line
 /// through the median seconds per triangle of the last series, a legend and the title.
 SvgPlot render_svg(const PlotData& data, const SvgOptions& options);
+
+/// An RGB image, rows top to bottom, 3 bytes a pixel.
+struct Raster {
+  int width = 0, height = 0;
+  std::vector<unsigned char> rgb;
+};
+
+/// The same plot as render_svg, rasterized at `scale` (1..8) pixels per SVG unit with a built-in
+/// 5x7 pixel font (ASCII and µ; other characters as '?'): options.width * scale by
+/// options.height * scale pixels.
+Raster rasterize_plot(const PlotData& data, const SvgOptions& options, int scale = 2);
+
+/// The image as PNG bytes (stb_image_write).
+std::vector<unsigned char> encode_png(const Raster& image);
 
 }  // namespace tools
