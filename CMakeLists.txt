@@ -41,6 +41,7 @@ add_library(diskify STATIC
   lib/metrics.cpp
   lib/export.cpp
   lib/render.cpp
+  lib/squeeze.cpp
 )
 add_library(diskify::diskify ALIAS diskify)
 target_include_directories(diskify PUBLIC

@@ -41,6 +41,10 @@ rm -rf "$tmp"
 for m in tutte mvc harmonic lscm arap; do
   $bench "$meshes" --runs 1 --param "$m" --csv "$out/param_$m.csv"
 done
+# The ellipse boundary (default) against the circle.
+for m in tutte mvc arap; do
+  $bench "$meshes" --runs 1 --param "$m" --boundary circle --csv "$out/param_${m}_circle.csv"
+done
 $bench "$meshes" --runs 1 --pack grid --csv "$out/pack_grid.csv"
 $bench "$meshes" --runs 1 --pack skyline --csv "$out/pack_skyline.csv"
 # Tables 1 and 2: every preset with every method.

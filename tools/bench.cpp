@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   int runs = 5, refine_samples = 5;
   double threshold = -1.0, small_chart = diskify::SegmentOptions{}.small_chart;
   std::vector<int> levels{0};
-  bool no_uv = false, no_merge = false;
+  bool no_uv = false, no_merge = false, keep_squeezed = false;
   std::uint64_t seed = 0;
   app.add_option("INPUTS", inputs, "mesh files and/or folders (every .obj .off .ply .stl inside)")
       ->required();
@@ -123,6 +123,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--no-uv", no_uv, "stop after segmentation (no parameterize / pack)");
   app.add_flag("--no-merge", no_merge, "skip merging");
+  app.add_flag("--keep-squeezed", keep_squeezed,
+               "segment pipeline: do not split charts the map squeezes (see diskify-segment)");
   app.add_option("--seed", seed, "random seed")->capture_default_str();
   app.add_option("--csv", csv_path, "write the CSV here instead of stdout");
   std::vector<std::string> presets, methods;
@@ -155,6 +157,7 @@ int main(int argc, char** argv) {
     base_atlas.parameterize.method = diskify::parse_param_method(param);
     base_atlas.parameterize.boundary = diskify::parse_boundary_shape(boundary);
     base_atlas.pack.method = diskify::parse_pack_method(pack);
+    base_atlas.split_squeezed = !keep_squeezed;
     diskify::CutOptions base;
     base.graph.weight = diskify::parse_boundary_weight(weight);
     const tools::Pipeline base_mode =
@@ -192,13 +195,15 @@ int main(int argc, char** argv) {
       for (const auto& me : methods) {
         Config c{pr.empty() ? "custom" : pr, me, base_mode, base, base_atlas};
         c.atlas.parameterize.method = diskify::parse_param_method(me);
-        if (pr == "voronoi") {
+        if (pr == "voronoi") {  // the baselines stay the paper's: no squeezed-chart splits
           c.mode = tools::Pipeline::segment;
           c.options.segment.refine = false;
           c.options.segment.merge = false;
+          c.atlas.split_squeezed = false;
         } else if (pr == "voronoi-iter") {
           c.mode = tools::Pipeline::segment;
           c.options.segment.merge = false;
+          c.atlas.split_squeezed = false;
         } else if (pr == "disks-geodesic" || pr == "disks-angle") {
           c.mode = tools::Pipeline::segment;
           c.options.segment.metric =

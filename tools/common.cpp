@@ -47,6 +47,15 @@ void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options,
     stage("parameterize");
     Stopwatch w(run.seconds, "parameterize");
     run.parameterization = diskify::parameterize(run.repaired.mesh, atlas.parameterize);
+    if (pipeline == Pipeline::segment && atlas.split_squeezed) {
+      diskify::SqueezeOptions squeeze = atlas.squeeze;
+      squeeze.seed = options.segment.seed;
+      run.squeeze = diskify::split_squeezed_charts(run.repaired.mesh, atlas.parameterize, squeeze);
+      if (run.squeeze.rounds > 0) {
+        run.parameterization = run.squeeze.parameterization;
+        run.segmentation.regions = run.squeeze.charts;
+      }
+    }
   }
   {
     stage("pack");
@@ -105,6 +114,9 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
       ->check(CLI::Range(0.0, 0.999))
       ->capture_default_str();
   app.add_flag("--no-merge", a.no_merge, "skip region merging (Algorithm 2)");
+  app.add_flag("--keep-squeezed", a.keep_squeezed,
+               "diskify-segment: keep charts whose map squeezes part of them to almost no UV area "
+               "(by default they are split and parameterized again)");
   app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")
       ->capture_default_str();
   app.add_flag("-q,--quiet", a.quiet, "print nothing but errors");
@@ -158,6 +170,7 @@ AtlasOptions atlas_options(const CommonArgs& a) {
   AtlasOptions o;
   o.parameterize.method = diskify::parse_param_method(a.param);
   o.parameterize.boundary = diskify::parse_boundary_shape(a.boundary);
+  o.split_squeezed = !a.keep_squeezed;
   o.pack.method = diskify::parse_pack_method(a.pack);
   o.pack.resolution = a.resolution;
   o.pack.padding = a.padding;
@@ -223,6 +236,10 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
                            {"fallbacks", p.fallbacks},
                            {"fallbacks_to_mvc", p.fallbacks_to_mvc},
                            {"fallbacks_to_tutte", p.fallbacks_to_tutte}};
+  j["squeeze"] = {{"squeezed_charts", run.squeeze.squeezed_charts},
+                  {"rounds", run.squeeze.rounds},
+                  {"splits", run.squeeze.splits},
+                  {"remaining", run.squeeze.remaining}};
   j["packing"] = {{"method", diskify::to_string(run.packing.method)},
                   {"requested", a.pack},
                   {"resolution", a.resolution},

@@ -21,6 +21,7 @@
 #include "diskify/render.hpp"
 #include "diskify/repair.hpp"
 #include "diskify/segment.hpp"
+#include "diskify/squeeze.hpp"
 
 namespace tools {
 
@@ -53,6 +54,7 @@ struct Run {
   diskify::SegmentResult segmentation;  ///< also set for Pipeline::cut
   diskify::CutResult cut;               ///< Pipeline::cut only
   diskify::ParameterizeResult parameterization;
+  diskify::SqueezeResult squeeze;  ///< Pipeline::segment with AtlasOptions::split_squeezed
   diskify::PackResult packing;
   std::string pack_fallback;  ///< why the grid was used instead of the requested packer
   /// read, repair, dual_graph, voronoi, refine, merge, [cut_graph, cut,] parameterize, pack
@@ -62,6 +64,10 @@ struct Run {
 /// How the disks are unwrapped and packed.
 struct AtlasOptions {
   diskify::ParameterizeOptions parameterize;
+  /// Pipeline::segment: split charts the map squeezes and parameterize again (squeeze.hpp);
+  /// run.segmentation.regions then counts the final charts. Timed within "parameterize".
+  bool split_squeezed = true;
+  diskify::SqueezeOptions squeeze;
   diskify::PackOptions pack;
 };
 
@@ -95,7 +101,8 @@ struct CommonArgs {
   std::string render, checker;  ///< 3D pictures: by region, with a checker texture
   int picture_size = diskify::LayoutOptions{}.size;  ///< side of every picture
   double azimuth = diskify::RenderOptions{}.azimuth, elevation = diskify::RenderOptions{}.elevation;
-  bool metrics = false;  ///< add diskify-eval's metrics to the report
+  bool metrics = false;        ///< add diskify-eval's metrics to the report
+  bool keep_squeezed = false;  ///< diskify-segment: do not split charts the map squeezes
 };
 
 /// Declares the shared options on `app`; `default_output` describes the -o default.
