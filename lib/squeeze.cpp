@@ -3,15 +3,24 @@
 
 #include "diskify/squeeze.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
 #include <memory>
+#include <queue>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "diskify/dual_graph.hpp"
 #include "diskify/error.hpp"
 #include "diskify/refine.hpp"
 #include "diskify/voronoi.hpp"
+
+#include <boost/graph/compressed_sparse_row_graph.hpp>
+#include <boost/range/iterator_range.hpp>
 
 namespace diskify {
 namespace {
@@ -24,16 +33,22 @@ double uv_area(Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, OpenMesh::FaceHandle
   return 0.5 * std::abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
 }
 
+struct Squeezed {
+  int region = 0;
+  int worst_face = 0;  ///< the face with the smallest UV share / 3D share
+};
+
 /// Regions (ids 0..k-1) whose squeezed triangles hold more than options.fraction of their 3D
-/// area, in increasing id order.
-std::vector<int> squeezed_regions(Mesh& mesh, const SqueezeOptions& options, int& k) {
+/// area, in increasing id order, each with its most squeezed face.
+std::vector<Squeezed> squeezed_regions(Mesh& mesh, const SqueezeOptions& options, int& k) {
   auto region = face_region(mesh);
   auto uv = halfedge_uv(mesh);
   k = 0;
   for (OpenMesh::FaceHandle f : mesh.faces()) k = std::max(k, region[f] + 1);
-  const std::size_t n = mesh.n_faces();
-  std::vector<double> a3(n), auv(n), total3(static_cast<std::size_t>(k), 0.0),
-      total_uv(static_cast<std::size_t>(k), 0.0), squeezed(static_cast<std::size_t>(k), 0.0);
+  const std::size_t n = mesh.n_faces(), nk = static_cast<std::size_t>(k);
+  std::vector<double> a3(n), auv(n), total3(nk, 0.0), total_uv(nk, 0.0), squeezed(nk, 0.0),
+      worst_ratio(nk, std::numeric_limits<double>::infinity());
+  std::vector<int> worst(nk, -1);
   for (OpenMesh::FaceHandle f : mesh.faces()) {
     a3[f.idx()] = mesh.calc_face_area(f);
     auv[f.idx()] = uv_area(mesh, uv, f);
@@ -43,15 +58,147 @@ std::vector<int> squeezed_regions(Mesh& mesh, const SqueezeOptions& options, int
   for (OpenMesh::FaceHandle f : mesh.faces()) {
     const int r = region[f];
     if (!(total3[r] > 0.0) || !(total_uv[r] > 0.0) || !(a3[f.idx()] > 0.0)) continue;
-    // share_uv < ratio * share_3d, without dividing by a tiny share.
-    if (auv[f.idx()] * total3[r] < options.ratio * a3[f.idx()] * total_uv[r])
-      squeezed[r] += a3[f.idx()];
+    // The ratio of shares, (auv / total_uv) / (a3 / total3), without dividing by a tiny share.
+    const double lhs = auv[f.idx()] * total3[r], rhs = a3[f.idx()] * total_uv[r];
+    if (lhs < options.ratio * rhs) squeezed[r] += a3[f.idx()];
+    const double ratio = lhs / rhs;
+    if (ratio < worst_ratio[r]) {
+      worst_ratio[r] = ratio;
+      worst[r] = f.idx();
+    }
   }
-  std::vector<int> out;
+  std::vector<Squeezed> out;
   for (int r = 0; r < k; ++r)
     if (total3[r] > 0.0 && total_uv[r] > 0.0 && squeezed[r] > options.fraction * total3[r])
-      out.push_back(r);
+      out.push_back({r, worst[r]});
   return out;
+}
+
+/// Dijkstra over the dual graph restricted to the faces with in_chart(face), from the
+/// `sources` (face, side) at distance 0 (a face listed twice keeps its first side): every face
+/// gets the side of its nearest source (ties: the source popped first, by (distance, face)).
+class ChartDijkstra {
+ public:
+  explicit ChartDijkstra(const DualGraph& dual)
+      : dual_(dual),
+        dist_(boost::num_vertices(dual.graph), 0.0),
+        side_(dist_.size(), -1),
+        stamp_(dist_.size(), 0) {}
+
+  template <class InChart>
+  void run(const std::vector<std::pair<int, int>>& sources, const InChart& in_chart) {
+    ++epoch_;
+    using Entry = std::pair<double, int>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+    for (const auto& [face, side] : sources) {
+      if (stamp_[face] == epoch_) continue;
+      stamp_[face] = epoch_;
+      dist_[face] = 0.0;
+      side_[face] = side;
+      queue.emplace(0.0, face);
+    }
+    while (!queue.empty()) {
+      const auto [d, f] = queue.top();
+      queue.pop();
+      if (d > dist_[f]) continue;
+      for (auto edge : boost::make_iterator_range(
+               boost::out_edges(static_cast<std::uint32_t>(f), dual_.graph))) {
+        const int t = static_cast<int>(boost::target(edge, dual_.graph));
+        if (!in_chart(t)) continue;
+        const double nd = d + dual_.weight[edge.idx];
+        if (stamp_[t] != epoch_ || nd < dist_[t]) {
+          stamp_[t] = epoch_;
+          dist_[t] = nd;
+          side_[t] = side_[f];
+          queue.emplace(nd, t);
+        }
+      }
+    }
+  }
+  bool reached(int f) const { return stamp_[f] == epoch_; }
+  double distance(int f) const { return dist_[f]; }
+  int side(int f) const { return side_[f]; }
+
+ private:
+  const DualGraph& dual_;
+  std::vector<double> dist_;
+  std::vector<int> side_;
+  std::vector<std::uint32_t> stamp_;
+  std::uint32_t epoch_ = 0;
+};
+
+/// Splits chart r in two along its boundary: the boundary loop is cut into two arcs of equal
+/// length at the boundary point nearest (in the dual graph) to the chart's most squeezed face
+/// and at the point opposite, and every face goes to the arc it is nearer to. Each side is
+/// connected and reaches the boundary, so both are disks unless they touch at a vertex (refine
+/// repairs that), and the line between them starts at the boundary next to the squeezed part
+/// and runs into it, lengthwise through a protrusion. Faces of the second side get
+/// `new_label` in `labels`. Returns false (labels untouched) when the chart cannot be split
+/// so (fewer than two boundary edges, or one side empty).
+bool split_along_boundary(Mesh& mesh, const OpenMesh::FProp<int>& region, int r, int worst,
+                          int new_label, ChartDijkstra& dijkstra, std::vector<int>& labels) {
+  using OpenMesh::FaceHandle;
+  using OpenMesh::HalfedgeHandle;
+  auto in_chart = [&](int f) { return region[FaceHandle(f)] == r; };
+  auto inside = [&](HalfedgeHandle h) {
+    const FaceHandle g = mesh.face_handle(h);
+    return g.is_valid() && region[g] == r;
+  };
+  // The boundary loop through the chart's halfedges whose opposite is outside it.
+  std::vector<int> faces;
+  std::vector<std::pair<int, int>> sources;
+  sources.emplace_back(worst, 0);
+  dijkstra.run(sources, in_chart);
+  HalfedgeHandle start;
+  for (HalfedgeHandle h : mesh.halfedges())
+    if (inside(h) && !inside(mesh.opposite_halfedge_handle(h)) &&
+        dijkstra.reached(mesh.face_handle(h).idx())) {
+      start = h;
+      break;
+    }
+  if (!start.is_valid()) return false;
+  std::vector<HalfedgeHandle> loop;
+  const std::size_t limit = mesh.n_halfedges();
+  HalfedgeHandle h = start;
+  do {
+    loop.push_back(h);
+    HalfedgeHandle next = mesh.next_halfedge_handle(h);
+    std::size_t steps = 0;
+    while (inside(mesh.opposite_halfedge_handle(next)) && ++steps <= limit)
+      next = mesh.next_halfedge_handle(mesh.opposite_halfedge_handle(next));
+    h = next;
+  } while (h != start && loop.size() <= limit);
+  if (h != start || loop.size() < 2) return false;
+
+  // The loop position nearest to the squeezed face, then arc lengths from there.
+  std::size_t p = 0;
+  for (std::size_t i = 1; i < loop.size(); ++i)
+    if (dijkstra.distance(mesh.face_handle(loop[i]).idx()) <
+        dijkstra.distance(mesh.face_handle(loop[p]).idx()))
+      p = i;
+  double total = 0.0;
+  for (HalfedgeHandle b : loop) total += mesh.calc_edge_length(b);
+  sources.clear();
+  double along = 0.0;
+  for (std::size_t i = 0; i < loop.size(); ++i) {
+    const HalfedgeHandle b = loop[(p + i) % loop.size()];
+    const double length = mesh.calc_edge_length(b);
+    sources.emplace_back(mesh.face_handle(b).idx(), along + 0.5 * length < 0.5 * total ? 0 : 1);
+    along += length;
+  }
+  dijkstra.run(sources, in_chart);
+  std::size_t second = 0, reached = 0, members = 0;
+  for (FaceHandle f : mesh.faces()) {
+    if (!in_chart(f.idx())) continue;
+    ++members;
+    if (!dijkstra.reached(f.idx())) continue;
+    ++reached;
+    second += dijkstra.side(f.idx()) == 1;
+  }
+  if (second == 0 || second == reached || reached != members) return false;
+  for (FaceHandle f : mesh.faces())
+    if (in_chart(f.idx()) && dijkstra.side(f.idx()) == 1) labels[f.idx()] = new_label;
+  return true;
 }
 
 }  // namespace
@@ -73,36 +220,38 @@ SqueezeResult split_squeezed_charts(Mesh& mesh, const ParameterizeOptions& param
 
   SqueezeResult result;
   int k = 0;
-  std::vector<int> flagged = squeezed_regions(mesh, options, k);
+  std::vector<Squeezed> flagged = squeezed_regions(mesh, options, k);
   result.squeezed_charts = flagged.size();
   std::unique_ptr<DualGraph> dual;
   std::unique_ptr<FpsVoronoi> voronoi;
+  std::unique_ptr<ChartDijkstra> dijkstra;
   auto region = face_region(mesh);
-  std::vector<int> labels, cell_of;
-  std::vector<std::vector<int>> faces_of;
+  std::vector<int> labels, cell_of, faces;
   while (!flagged.empty() && static_cast<int>(result.rounds) < options.max_rounds) {
     if (!dual) {
       dual = std::make_unique<DualGraph>(build_dual_graph(mesh, Metric::geodesic));
       voronoi = std::make_unique<FpsVoronoi>(*dual);
+      dijkstra = std::make_unique<ChartDijkstra>(*dual);
     }
     labels.assign(mesh.n_faces(), 0);
-    std::vector<int> slot(static_cast<std::size_t>(k), -1);
-    for (std::size_t i = 0; i < flagged.size(); ++i) slot[flagged[i]] = static_cast<int>(i);
-    faces_of.assign(flagged.size(), {});
-    for (OpenMesh::FaceHandle f : mesh.faces()) {
-      labels[f.idx()] = region[f];
-      if (slot[region[f]] >= 0) faces_of[slot[region[f]]].push_back(f.idx());
-    }
+    for (OpenMesh::FaceHandle f : mesh.faces()) labels[f.idx()] = region[f];
     int next = k;
-    for (std::size_t i = 0; i < flagged.size(); ++i) {
-      const std::uint64_t seed =
-          options.seed ^ (0x9E3779B97F4A7C15ull * (result.splits + 1)) ^ result.rounds;
-      const VoronoiResult vr = voronoi->partition(faces_of[i], options.samples, seed, cell_of);
-      const int base = next;
-      next += vr.cells - 1;
-      for (std::size_t j = 0; j < faces_of[i].size(); ++j)
-        if (cell_of[j] > 0) labels[faces_of[i][j]] = base + cell_of[j] - 1;
+    for (const Squeezed& sq : flagged) {
       ++result.splits;
+      if (split_along_boundary(mesh, region, sq.region, sq.worst_face, next, *dijkstra, labels)) {
+        ++next;
+        continue;
+      }
+      // Fallback: a farthest-point Voronoi partition of the chart's faces.
+      faces.clear();
+      for (OpenMesh::FaceHandle f : mesh.faces())
+        if (region[f] == sq.region) faces.push_back(f.idx());
+      const std::uint64_t seed =
+          options.seed ^ (0x9E3779B97F4A7C15ull * result.splits) ^ result.rounds;
+      const VoronoiResult vr = voronoi->partition(faces, options.samples, seed, cell_of);
+      for (std::size_t j = 0; j < faces.size(); ++j)
+        if (cell_of[j] > 0) labels[faces[j]] = next + cell_of[j] - 1;
+      next += vr.cells - 1;
     }
     RefineOptions refine;
     refine.seed = options.seed;

@@ -1,6 +1,6 @@
 // Tests of split_squeezed_charts: a capped tube whose only boundary is at its root is squeezed
-// exponentially by fixed-boundary maps; after the split no chart is squeezed, every region is
-// a disk, and charts that are not squeezed are left alone.
+// exponentially by fixed-boundary maps; the split along the boundary cuts it lengthwise into
+// two disks, and charts that are not squeezed are left alone.
 
 #include <doctest/doctest.h>
 
@@ -77,18 +77,20 @@ TEST_CASE("squeeze: a long capped tube is split until no chart is squeezed") {
 
   const diskify::SqueezeResult result = diskify::split_squeezed_charts(mesh, param);
   CHECK(result.squeezed_charts == 1);
-  CHECK(result.rounds >= 1);
-  CHECK(result.splits >= 1);
+  // One split along the boundary cuts the tube lengthwise into two half tubes (disks whose
+  // boundary runs up the tube), so one round suffices and nothing stays squeezed.
+  CHECK(result.rounds == 1);
+  CHECK(result.splits == 1);
   CHECK(result.remaining == 0);
   const int k = checks::check_disk_partition(mesh, checks::labels(mesh));
-  CHECK(k >= 2);
+  CHECK(k == 2);
   CHECK(result.charts == static_cast<std::size_t>(k));
   CHECK(result.parameterization.charts == static_cast<std::size_t>(k));
   CHECK(result.parameterization.flipped_triangles == 0);
   CHECK(result.parameterization.degenerate_triangles == 0);
   const double after = worst_share_ratio(mesh);
   INFO("after: " << after << " with " << k << " charts");
-  CHECK(after >= diskify::SqueezeOptions{}.ratio);
+  CHECK(after >= 1e-3);  // a crosswise split would leave the cap squeezed (~1e-8)
   for (FaceHandle f : mesh.faces()) CHECK(uv_area(mesh, f) > 0.0);
 
   // Same seed, same result.

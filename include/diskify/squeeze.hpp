@@ -3,8 +3,9 @@
 /// Splitting charts that a fixed-boundary map squeezes. Tutte, mean-value and harmonic maps
 /// shrink a long protrusion of a chart (a finger whose only boundary is at its root)
 /// exponentially with its length over its girth, so its triangles get almost no texture. Such
-/// a chart is split by a farthest-point Voronoi partition of its faces (then refined so every
-/// piece is a disk) and the mesh is parameterized again, for a few rounds.
+/// a chart is cut in two along a line that starts at its boundary next to the squeezed part and
+/// runs through it, lengthwise through a protrusion; the mesh is then parameterized again, for
+/// a few rounds.
 
 #include <cstddef>
 #include <cstdint>
@@ -21,7 +22,7 @@ struct SqueezeOptions {
   /// A chart is split when its squeezed triangles hold more than this fraction of its 3D area.
   double fraction = 0.001;
   int max_rounds = 4;      ///< split / re-parameterize rounds at most (>= 0; 0 = only measure)
-  int samples = 2;         ///< Voronoi samples per split chart (>= 2)
+  int samples = 2;         ///< Voronoi samples of the fallback split (>= 2)
   std::uint64_t seed = 0;  ///< seeds the splits
 };
 
@@ -36,12 +37,17 @@ struct SqueezeResult {
 };
 
 /// For a mesh whose regions (face_region, ids 0..k-1, every region a disk) were parameterized
-/// with `param`: finds squeezed charts (see SqueezeOptions), splits each by a Voronoi partition
-/// of its faces with options.samples farthest-point samples on the geodesic dual graph, refines
-/// the pieces to disks (Algorithm 1), renumbers the regions 0..k'-1 in order of their lowest
-/// face and parameterizes the whole mesh again with `param`; repeats while charts are squeezed,
-/// up to options.max_rounds. Charts with zero 3D or UV area are never counted as squeezed.
-/// Deterministic for a given seed. Throws Error(invalid_option) for options out of range.
+/// with `param`: finds squeezed charts (see SqueezeOptions) and splits each in two. Its boundary
+/// loop is cut into two arcs of equal length at the boundary point nearest (geodesic dual graph)
+/// to its most squeezed face and at the opposite point, and each face goes to the arc it is
+/// nearer to: both sides are connected and reach the boundary, so they are disks unless they
+/// touch at a vertex, and the line between them runs from the boundary into the squeezed part.
+/// (If that leaves a side empty, a Voronoi partition with options.samples farthest-point
+/// samples is used instead.) The pieces are refined to disks (Algorithm 1), the regions
+/// renumbered 0..k'-1 in order of their lowest face, and the whole mesh parameterized again with
+/// `param`; repeats while charts are squeezed, up to options.max_rounds. Charts with zero 3D or
+/// UV area are never counted as squeezed. Deterministic for a given seed. Throws
+/// Error(invalid_option) for options out of range.
 SqueezeResult split_squeezed_charts(Mesh& mesh, const ParameterizeOptions& param,
                                     const SqueezeOptions& options = {});
 
