@@ -108,6 +108,12 @@ bool has_repeated_index(const int* idx, int d) {
 
 RepairResult repair(const Soup& soup) {
   RepairResult result;
+  repair(soup, result);
+  return result;
+}
+
+void repair(const Soup& soup, RepairResult& result) {
+  result = RepairResult();
   RepairReport& rep = result.report;
   const std::size_t n_in_vertices = soup.n_vertices(), n_in_faces = soup.n_faces();
   rep.input_vertices = n_in_vertices;
@@ -328,7 +334,6 @@ RepairResult repair(const Soup& soup) {
     for (int f = 0; f < static_cast<int>(mesh.n_faces()); ++f)
       if (uf.find(f) == f) ++rep.components;
   }
-  return result;
 }
 
 }  // namespace diskify

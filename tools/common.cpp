@@ -30,7 +30,7 @@ void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options,
   {
     stage("repair");
     Stopwatch w(run.seconds, "repair");
-    run.repaired = diskify::repair(run.soup);
+    diskify::repair(run.soup, run.repaired);  // in place: no copy of the mesh
   }
   diskify::CutOptions o = options;
   o.segment.progress = progress;

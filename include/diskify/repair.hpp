@@ -41,4 +41,10 @@ struct RepairResult {
 /// survives.
 RepairResult repair(const Soup& soup);
 
+/// Same, into `result` (cleared first). OpenMesh meshes have no move assignment, so
+/// `x = repair(soup)` copies the mesh, and the copy has no spare capacity: the first element a
+/// later stage adds (the cut's new edges) then reallocates every property array. Filling an
+/// existing RepairResult in place avoids both.
+void repair(const Soup& soup, RepairResult& result);
+
 }  // namespace diskify
