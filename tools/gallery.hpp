@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "markup.hpp"
+
 namespace tools {
 
 /// One mesh of the gallery.
@@ -19,9 +21,6 @@ struct GalleryEntry {
   /// Picture file names relative to the page, "" for a picture that does not exist.
   std::string layout, regions, checker;
 };
-
-/// Text with & < > " ' replaced by their HTML entities.
-std::string html_escape(const std::string& text);
 
 /// A relative link: every byte outside A-Z a-z 0-9 - . _ ~ / percent-encoded.
 std::string url_escape(const std::string& path);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "diskify/error.hpp"
+#include "markup.hpp"
 
 namespace tools {
 
@@ -53,29 +54,6 @@ double parse_number(const std::string& text) {
   } catch (const std::exception&) {
     return std::nan("");
   }
-}
-
-std::string escape_xml(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 std::string fmt(double v) {
@@ -415,7 +393,7 @@ SvgPlot render_svg(const PlotData& data, const SvgOptions& options) {
     << fmt(right - left) << "\" height=\"" << fmt(bottom - top) << "\"/></clipPath>\n";
   if (!options.title.empty())
     s << "<text x=\"" << fmt(W / 2) << "\" y=\"28\" text-anchor=\"middle\" font-size=\"15\">"
-      << escape_xml(options.title) << "</text>\n";
+      << html_escape(options.title) << "</text>\n";
 
   // Grid: decades solid, 2..9 within each decade fainter; ticks and labels on the decades.
   s << "<g class=\"grid\" stroke-width=\"1\">\n";
@@ -471,7 +449,7 @@ SvgPlot render_svg(const PlotData& data, const SvgOptions& options) {
   for (std::size_t si = 0; si < data.series.size(); ++si) {
     const PlotSeries& series = data.series[si];
     const std::string color = series_color(data, si);
-    s << "<g class=\"series\" data-stage=\"" << escape_xml(series.stage.name) << "\">\n";
+    s << "<g class=\"series\" data-stage=\"" << html_escape(series.stage.name) << "\">\n";
     std::map<std::string, std::vector<PlotPoint>> by_group;
     for (const auto& p : series.points) by_group[p.group].push_back(p);
     for (auto& [group, points] : by_group) {
@@ -500,14 +478,14 @@ SvgPlot render_svg(const PlotData& data, const SvgOptions& options) {
     s << "<line x1=\"" << fmt(lx) << "\" y1=\"" << fmt(ly) << "\" x2=\"" << fmt(lx + 22)
       << "\" y2=\"" << fmt(ly) << "\" stroke=\"" << color << "\" stroke-width=\"2\"/>\n"
       << marker(0, lx + 11, ly, color) << "<text x=\"" << fmt(lx + 30) << "\" y=\"" << fmt(ly + 4)
-      << "\">" << escape_xml(data.series[si].stage.label) << "</text>\n";
+      << "\">" << html_escape(data.series[si].stage.label) << "</text>\n";
     ly += 18;
   }
   if (shapes && data.groups.size() > 1) {
     ly += 8;
     for (std::size_t g = 0; g < data.groups.size(); ++g) {
       s << marker(int(g), lx + 11, ly, "#ffffff") << "<text x=\"" << fmt(lx + 30) << "\" y=\""
-        << fmt(ly + 4) << "\">" << escape_xml(data.groups[g]) << "</text>\n";
+        << fmt(ly + 4) << "\">" << html_escape(data.groups[g]) << "</text>\n";
       ly += 18;
     }
   } else if (!shapes) {
@@ -525,7 +503,7 @@ SvgPlot render_svg(const PlotData& data, const SvgOptions& options) {
     << ref_label << "</text>\n";
   ly += 14;
   s << "<text x=\"" << fmt(lx + 30) << "\" y=\"" << fmt(ly + 4) << "\" font-size=\"10\">(median of "
-    << escape_xml(ref.stage.name) << ")</text>\n";
+    << html_escape(ref.stage.name) << ")</text>\n";
   s << "</g>\n</svg>\n";
   plot.svg = s.str();
   return plot;
