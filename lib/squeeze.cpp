@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "diskify/cut.hpp"
 #include "diskify/dual_graph.hpp"
 #include "diskify/error.hpp"
 #include "diskify/refine.hpp"
@@ -40,7 +41,9 @@ struct Squeezed {
 
 /// Regions (ids 0..k-1) whose squeezed triangles hold more than options.fraction of their 3D
 /// area, in increasing id order, each with its most squeezed face.
-std::vector<Squeezed> squeezed_regions(Mesh& mesh, const SqueezeOptions& options, int& k) {
+std::vector<Squeezed> squeezed_regions(Mesh& mesh, const SqueezeOptions& options, int& k,
+                                       std::vector<double>* face_ratio = nullptr,
+                                       std::vector<char>* face_squeezed = nullptr) {
   auto region = face_region(mesh);
   auto uv = halfedge_uv(mesh);
   k = 0;
@@ -49,6 +52,8 @@ std::vector<Squeezed> squeezed_regions(Mesh& mesh, const SqueezeOptions& options
   std::vector<double> a3(n), auv(n), total3(nk, 0.0), total_uv(nk, 0.0), squeezed(nk, 0.0),
       worst_ratio(nk, std::numeric_limits<double>::infinity());
   std::vector<int> worst(nk, -1);
+  if (face_ratio) face_ratio->assign(n, std::numeric_limits<double>::infinity());
+  if (face_squeezed) face_squeezed->assign(n, 0);
   for (OpenMesh::FaceHandle f : mesh.faces()) {
     a3[f.idx()] = mesh.calc_face_area(f);
     auv[f.idx()] = uv_area(mesh, uv, f);
@@ -60,8 +65,11 @@ std::vector<Squeezed> squeezed_regions(Mesh& mesh, const SqueezeOptions& options
     if (!(total3[r] > 0.0) || !(total_uv[r] > 0.0) || !(a3[f.idx()] > 0.0)) continue;
     // The ratio of shares, (auv / total_uv) / (a3 / total3), without dividing by a tiny share.
     const double lhs = auv[f.idx()] * total3[r], rhs = a3[f.idx()] * total_uv[r];
-    if (lhs < options.ratio * rhs) squeezed[r] += a3[f.idx()];
+    const bool tight = lhs < options.ratio * rhs;
+    if (tight) squeezed[r] += a3[f.idx()];
     const double ratio = lhs / rhs;
+    if (face_ratio) (*face_ratio)[f.idx()] = ratio;
+    if (face_squeezed) (*face_squeezed)[f.idx()] = tight;
     if (ratio < worst_ratio[r]) {
       worst_ratio[r] = ratio;
       worst[r] = f.idx();
@@ -201,10 +209,7 @@ bool split_along_boundary(Mesh& mesh, const OpenMesh::FProp<int>& region, int r,
   return true;
 }
 
-}  // namespace
-
-SqueezeResult split_squeezed_charts(Mesh& mesh, const ParameterizeOptions& param,
-                                    const SqueezeOptions& options) {
+void check_options(const SqueezeOptions& options) {
   if (!(options.ratio >= 0.0 && options.ratio < 1.0))
     throw Error(ErrorCode::invalid_option,
                 "squeeze ratio must be in [0, 1), got " + std::to_string(options.ratio));
@@ -217,7 +222,13 @@ SqueezeResult split_squeezed_charts(Mesh& mesh, const ParameterizeOptions& param
   if (options.samples < 2)
     throw Error(ErrorCode::invalid_option,
                 "squeeze samples must be >= 2, got " + std::to_string(options.samples));
+}
 
+}  // namespace
+
+SqueezeResult split_squeezed_charts(Mesh& mesh, const ParameterizeOptions& param,
+                                    const SqueezeOptions& options) {
+  check_options(options);
   SqueezeResult result;
   int k = 0;
   std::vector<Squeezed> flagged = squeezed_regions(mesh, options, k);
@@ -260,6 +271,114 @@ SqueezeResult split_squeezed_charts(Mesh& mesh, const ParameterizeOptions& param
     result.parameterization = parameterize(mesh, param);
     ++result.rounds;
     flagged = squeezed_regions(mesh, options, k);
+  }
+  result.remaining = flagged.size();
+  result.charts = static_cast<std::size_t>(k);
+  return result;
+}
+
+SqueezeResult slit_squeezed_disks(Mesh& mesh, const ParameterizeOptions& param,
+                                  const SqueezeOptions& options) {
+  check_options(options);
+  using OpenMesh::EdgeHandle;
+  using OpenMesh::FaceHandle;
+  using OpenMesh::HalfedgeHandle;
+  using OpenMesh::VertexHandle;
+  SqueezeResult result;
+  int k = 0;
+  std::vector<double> ratio;
+  std::vector<char> tight;
+  std::vector<Squeezed> flagged = squeezed_regions(mesh, options, k, &ratio, &tight);
+  result.squeezed_charts = flagged.size();
+  auto region = face_region(mesh);
+  std::vector<char> flagged_region, seen;
+  std::vector<int> stack;
+  std::vector<double> dist;
+  std::vector<int> pred_edge;
+  std::vector<std::uint32_t> stamp;
+  std::uint32_t epoch = 0;
+  while (!flagged.empty() && static_cast<int>(result.rounds) < options.max_rounds) {
+    flagged_region.assign(static_cast<std::size_t>(k), 0);
+    for (const Squeezed& sq : flagged) flagged_region[sq.region] = 1;
+    // The cut's own edges stay marked (edge_cut lists the whole cut; cut_mesh skips them, they
+    // are boundary edges now); the slits are added.
+    auto cut = edge_cut(mesh);
+    std::size_t slits = 0;
+    // One slit per edge-connected group of squeezed faces, at its most squeezed face.
+    seen.assign(mesh.n_faces(), 0);
+    dist.assign(mesh.n_vertices(), 0.0);
+    pred_edge.assign(mesh.n_vertices(), -1);
+    stamp.assign(mesh.n_vertices(), 0);
+    for (FaceHandle f0 : mesh.faces()) {
+      if (!tight[f0.idx()] || seen[f0.idx()] || !flagged_region[region[f0]]) continue;
+      int worst = f0.idx();
+      stack.assign(1, f0.idx());
+      seen[f0.idx()] = 1;
+      while (!stack.empty()) {
+        const FaceHandle f(stack.back());
+        stack.pop_back();
+        if (ratio[f.idx()] < ratio[worst]) worst = f.idx();
+        for (HalfedgeHandle h : mesh.fh_range(f)) {
+          const FaceHandle g = mesh.opposite_face_handle(h);
+          if (g.is_valid() && tight[g.idx()] && !seen[g.idx()]) {
+            seen[g.idx()] = 1;
+            stack.push_back(g.idx());
+          }
+        }
+      }
+      // From an interior corner of that face, the shortest edge path to the boundary.
+      VertexHandle start;
+      for (VertexHandle v : mesh.fv_range(FaceHandle(worst)))
+        if (!mesh.is_boundary(v)) {
+          start = v;
+          break;
+        }
+      if (!start.is_valid()) continue;  // already on the boundary
+      ++epoch;
+      using Entry = std::pair<double, int>;
+      std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+      stamp[start.idx()] = epoch;
+      dist[start.idx()] = 0.0;
+      pred_edge[start.idx()] = -1;
+      queue.emplace(0.0, start.idx());
+      VertexHandle end;
+      while (!queue.empty()) {
+        const auto [d, vi] = queue.top();
+        queue.pop();
+        if (d > dist[vi]) continue;
+        const VertexHandle v(vi);
+        if (mesh.is_boundary(v)) {
+          end = v;
+          break;
+        }
+        for (HalfedgeHandle h : mesh.voh_range(v)) {
+          const VertexHandle w = mesh.to_vertex_handle(h);
+          const double nd = d + mesh.calc_edge_length(h);
+          if (stamp[w.idx()] != epoch || nd < dist[w.idx()]) {
+            stamp[w.idx()] = epoch;
+            dist[w.idx()] = nd;
+            pred_edge[w.idx()] = mesh.edge_handle(h).idx();
+            queue.emplace(nd, w.idx());
+          }
+        }
+      }
+      if (!end.is_valid()) continue;
+      for (VertexHandle v = end; v != start;) {
+        const EdgeHandle e(pred_edge[v.idx()]);
+        cut[e] = true;
+        ++result.slit_edges;
+        const HalfedgeHandle h = mesh.halfedge_handle(e, 0);
+        v = mesh.to_vertex_handle(h) == v ? mesh.from_vertex_handle(h) : mesh.to_vertex_handle(h);
+      }
+      ++slits;
+    }
+    if (slits == 0) break;
+    result.splits += slits;
+    cut_mesh(mesh);
+    validate_disks(mesh);  // a slit from the boundary keeps every component one disk
+    result.parameterization = parameterize(mesh, param);
+    ++result.rounds;
+    flagged = squeezed_regions(mesh, options, k, &ratio, &tight);
   }
   result.remaining = flagged.size();
   result.charts = static_cast<std::size_t>(k);

@@ -14,6 +14,7 @@
 #include "diskify/parameterize.hpp"
 #include "diskify/repair.hpp"
 #include "diskify/squeeze.hpp"
+#include "diskify/topology.hpp"
 #include "fixtures.hpp"
 
 namespace {
@@ -145,4 +146,38 @@ TEST_CASE("squeeze: options out of range throw") {
   o = {};
   o.samples = 1;
   bad(o);
+}
+
+TEST_CASE("squeeze: a disk of the cut pipeline gets a slit, and stays one disk") {
+  Mesh mesh = finger(80);
+  const std::size_t faces = mesh.n_faces(), vertices = mesh.n_vertices();
+  const diskify::ParameterizeOptions param;
+  diskify::parameterize(mesh, param);
+  CHECK(worst_share_ratio(mesh) < 1e-8);
+
+  const diskify::SqueezeResult result = diskify::slit_squeezed_disks(mesh, param);
+  CHECK(result.squeezed_charts == 1);
+  CHECK(result.rounds == 1);
+  CHECK(result.splits == 1);  // one group of squeezed triangles, one slit
+  CHECK(result.remaining == 0);
+  CHECK(result.charts == 1);
+  // The slit runs from the tip region down the tube to the rim: at least the tube's length in
+  // edges, each edge giving one vertex copy; faces are kept.
+  CHECK(result.slit_edges >= 40);
+  CHECK(mesh.n_faces() == faces);
+  CHECK(mesh.n_vertices() == vertices + result.slit_edges);
+  const diskify::ComponentTopology ct = diskify::component_topology(mesh);
+  REQUIRE(ct.components.size() == 1);
+  CHECK(ct.components[0].is_disk());
+  CHECK(ct.components[0].boundary_loops == 1);
+  CHECK(checks::labels(mesh) == std::vector<int>(mesh.n_faces(), 0));
+  CHECK(result.parameterization.flipped_triangles == 0);
+  CHECK(result.parameterization.degenerate_triangles == 0);
+  const double after = worst_share_ratio(mesh);
+  INFO("worst UV share / 3D share after the slit: " << after);
+  CHECK(after >= diskify::SqueezeOptions{}.ratio);
+  // Every vertex copy sits where its original does.
+  auto origin = diskify::vertex_origin(mesh);
+  for (OpenMesh::VertexHandle v : mesh.vertices())
+    CHECK(mesh.point(v) == mesh.point(OpenMesh::VertexHandle(origin[v])));
 }

@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-uv", no_uv, "stop after segmentation (no parameterize / pack)");
   app.add_flag("--no-merge", no_merge, "skip merging");
   app.add_flag("--keep-squeezed", keep_squeezed,
-               "segment pipeline: do not split charts the map squeezes (see diskify-segment)");
+               "do not split (segment) or slit (cut) the charts the map squeezes");
   app.add_option("--seed", seed, "random seed")->capture_default_str();
   app.add_option("--csv", csv_path, "write the CSV here instead of stdout");
   std::vector<std::string> presets, methods;

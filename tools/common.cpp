@@ -47,14 +47,17 @@ void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options,
     stage("parameterize");
     Stopwatch w(run.seconds, "parameterize");
     run.parameterization = diskify::parameterize(run.repaired.mesh, atlas.parameterize);
-    if (pipeline == Pipeline::segment && atlas.split_squeezed) {
+    if (atlas.split_squeezed) {
       diskify::SqueezeOptions squeeze = atlas.squeeze;
       squeeze.seed = options.segment.seed;
-      run.squeeze = diskify::split_squeezed_charts(run.repaired.mesh, atlas.parameterize, squeeze);
-      if (run.squeeze.rounds > 0) {
-        run.parameterization = run.squeeze.parameterization;
-        run.segmentation.regions = run.squeeze.charts;
+      if (pipeline == Pipeline::segment) {
+        run.squeeze =
+            diskify::split_squeezed_charts(run.repaired.mesh, atlas.parameterize, squeeze);
+        if (run.squeeze.rounds > 0) run.segmentation.regions = run.squeeze.charts;
+      } else {
+        run.squeeze = diskify::slit_squeezed_disks(run.repaired.mesh, atlas.parameterize, squeeze);
       }
+      if (run.squeeze.rounds > 0) run.parameterization = run.squeeze.parameterization;
     }
   }
   {
@@ -115,8 +118,9 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
       ->capture_default_str();
   app.add_flag("--no-merge", a.no_merge, "skip region merging (Algorithm 2)");
   app.add_flag("--keep-squeezed", a.keep_squeezed,
-               "diskify-segment: keep charts whose map squeezes part of them to almost no UV area "
-               "(by default they are split and parameterized again)");
+               "keep charts whose map squeezes part of them to almost no UV area (by default "
+               "diskify-segment splits them, diskify-cut cuts a slit into them, and both "
+               "unwrap again)");
   app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")
       ->capture_default_str();
   app.add_flag("-q,--quiet", a.quiet, "print nothing but errors");
@@ -239,6 +243,7 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
   j["squeeze"] = {{"squeezed_charts", run.squeeze.squeezed_charts},
                   {"rounds", run.squeeze.rounds},
                   {"splits", run.squeeze.splits},
+                  {"slit_edges", run.squeeze.slit_edges},
                   {"remaining", run.squeeze.remaining}};
   j["packing"] = {{"method", diskify::to_string(run.packing.method)},
                   {"requested", a.pack},

@@ -64,8 +64,9 @@ struct Run {
 /// How the disks are unwrapped and packed.
 struct AtlasOptions {
   diskify::ParameterizeOptions parameterize;
-  /// Pipeline::segment: split charts the map squeezes and parameterize again (squeeze.hpp);
-  /// run.segmentation.regions then counts the final charts. Timed within "parameterize".
+  /// Split the charts the map squeezes (Pipeline::segment; run.segmentation.regions then
+  /// counts the final charts) or slit them (Pipeline::cut: still one disk per component), and
+  /// parameterize again (squeeze.hpp). Timed within "parameterize".
   bool split_squeezed = true;
   diskify::SqueezeOptions squeeze;
   diskify::PackOptions pack;
@@ -102,7 +103,7 @@ struct CommonArgs {
   int picture_size = diskify::LayoutOptions{}.size;  ///< side of every picture
   double azimuth = diskify::RenderOptions{}.azimuth, elevation = diskify::RenderOptions{}.elevation;
   bool metrics = false;        ///< add diskify-eval's metrics to the report
-  bool keep_squeezed = false;  ///< diskify-segment: do not split charts the map squeezes
+  bool keep_squeezed = false;  ///< do not split (segment) or slit (cut) squeezed charts
 };
 
 /// Declares the shared options on `app`; `default_output` describes the -o default.

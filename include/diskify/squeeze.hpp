@@ -32,6 +32,7 @@ struct SqueezeResult {
   std::size_t splits = 0;           ///< charts split over all rounds
   std::size_t charts = 0;           ///< charts at the end
   std::size_t remaining = 0;        ///< charts still squeezed at the end (max_rounds reached)
+  std::size_t slit_edges = 0;       ///< slit_squeezed_disks: edges cut open
   /// The last parameterization, when rounds > 0 (its counts describe the final UVs).
   ParameterizeResult parameterization;
 };
@@ -50,5 +51,15 @@ struct SqueezeResult {
 /// Error(invalid_option) for options out of range.
 SqueezeResult split_squeezed_charts(Mesh& mesh, const ParameterizeOptions& param,
                                     const SqueezeOptions& options = {});
+
+/// The same for a mesh cut to one disk per component (cut_to_disk: face_region holds the
+/// component), where splitting would break "one disk per component": each edge-connected group
+/// of squeezed triangles gets a slit instead, the shortest edge path from an interior corner of
+/// its most squeezed triangle to the disk's boundary, cut open with cut_mesh (a path from the
+/// boundary keeps a disk a disk: validated). Then the mesh is parameterized again; repeats
+/// while disks are squeezed, up to options.max_rounds. `splits` counts the slits and
+/// `slit_edges` their edges; vertices along a slit get copies as with any cut.
+SqueezeResult slit_squeezed_disks(Mesh& mesh, const ParameterizeOptions& param,
+                                  const SqueezeOptions& options = {});
 
 }  // namespace diskify
