@@ -143,8 +143,9 @@ class ChartDijkstra {
 /// and runs into it, lengthwise through a protrusion. Faces of the second side get
 /// `new_label` in `labels`. Returns false (labels untouched) when the chart cannot be split
 /// so (fewer than two boundary edges, or one side empty).
-bool split_along_boundary(Mesh& mesh, const OpenMesh::FProp<int>& region, int r, int worst,
-                          int new_label, ChartDijkstra& dijkstra, std::vector<int>& labels) {
+bool split_along_boundary(Mesh& mesh, const OpenMesh::FProp<int>& region, int r,
+                          const std::vector<int>& faces, int worst, int new_label,
+                          ChartDijkstra& dijkstra, std::vector<int>& labels) {
   using OpenMesh::FaceHandle;
   using OpenMesh::HalfedgeHandle;
   auto in_chart = [&](int f) { return region[FaceHandle(f)] == r; };
@@ -153,17 +154,16 @@ bool split_along_boundary(Mesh& mesh, const OpenMesh::FProp<int>& region, int r,
     return g.is_valid() && region[g] == r;
   };
   // The boundary loop through the chart's halfedges whose opposite is outside it.
-  std::vector<int> faces;
   std::vector<std::pair<int, int>> sources;
   sources.emplace_back(worst, 0);
   dijkstra.run(sources, in_chart);
-  HalfedgeHandle start;
-  for (HalfedgeHandle h : mesh.halfedges())
-    if (inside(h) && !inside(mesh.opposite_halfedge_handle(h)) &&
-        dijkstra.reached(mesh.face_handle(h).idx())) {
-      start = h;
-      break;
-    }
+  HalfedgeHandle start;  // the lowest-index boundary halfedge of a reached face
+  for (int f : faces) {
+    if (!dijkstra.reached(f)) continue;
+    for (HalfedgeHandle h : mesh.fh_range(FaceHandle(f)))
+      if (!inside(mesh.opposite_halfedge_handle(h)) && (!start.is_valid() || h.idx() < start.idx()))
+        start = h;
+  }
   if (!start.is_valid()) return false;
   std::vector<HalfedgeHandle> loop;
   const std::size_t limit = mesh.n_halfedges();
@@ -195,17 +195,14 @@ bool split_along_boundary(Mesh& mesh, const OpenMesh::FProp<int>& region, int r,
     along += length;
   }
   dijkstra.run(sources, in_chart);
-  std::size_t second = 0, reached = 0, members = 0;
-  for (FaceHandle f : mesh.faces()) {
-    if (!in_chart(f.idx())) continue;
-    ++members;
-    if (!dijkstra.reached(f.idx())) continue;
-    ++reached;
-    second += dijkstra.side(f.idx()) == 1;
+  std::size_t second = 0;
+  for (int f : faces) {
+    if (!dijkstra.reached(f)) return false;
+    second += dijkstra.side(f) == 1;
   }
-  if (second == 0 || second == reached || reached != members) return false;
-  for (FaceHandle f : mesh.faces())
-    if (in_chart(f.idx()) && dijkstra.side(f.idx()) == 1) labels[f.idx()] = new_label;
+  if (second == 0 || second == faces.size()) return false;
+  for (int f : faces)
+    if (dijkstra.side(f) == 1) labels[f] = new_label;
   return true;
 }
 
@@ -237,26 +234,34 @@ SqueezeResult split_squeezed_charts(Mesh& mesh, const ParameterizeOptions& param
   std::unique_ptr<FpsVoronoi> voronoi;
   std::unique_ptr<ChartDijkstra> dijkstra;
   auto region = face_region(mesh);
-  std::vector<int> labels, cell_of, faces;
+  std::vector<int> labels, cell_of, slot;
+  std::vector<std::vector<int>> faces_of;
   while (!flagged.empty() && static_cast<int>(result.rounds) < options.max_rounds) {
     if (!dual) {
       dual = std::make_unique<DualGraph>(build_dual_graph(mesh, Metric::geodesic));
       voronoi = std::make_unique<FpsVoronoi>(*dual);
       dijkstra = std::make_unique<ChartDijkstra>(*dual);
     }
+    // One pass groups the faces of the flagged charts (in increasing face order).
     labels.assign(mesh.n_faces(), 0);
-    for (OpenMesh::FaceHandle f : mesh.faces()) labels[f.idx()] = region[f];
+    slot.assign(static_cast<std::size_t>(k), -1);
+    for (std::size_t i = 0; i < flagged.size(); ++i) slot[flagged[i].region] = static_cast<int>(i);
+    faces_of.assign(flagged.size(), {});
+    for (OpenMesh::FaceHandle f : mesh.faces()) {
+      labels[f.idx()] = region[f];
+      if (slot[region[f]] >= 0) faces_of[slot[region[f]]].push_back(f.idx());
+    }
     int next = k;
-    for (const Squeezed& sq : flagged) {
+    for (std::size_t i = 0; i < flagged.size(); ++i) {
+      const Squeezed& sq = flagged[i];
+      const std::vector<int>& faces = faces_of[i];
       ++result.splits;
-      if (split_along_boundary(mesh, region, sq.region, sq.worst_face, next, *dijkstra, labels)) {
+      if (split_along_boundary(mesh, region, sq.region, faces, sq.worst_face, next, *dijkstra,
+                               labels)) {
         ++next;
         continue;
       }
       // Fallback: a farthest-point Voronoi partition of the chart's faces.
-      faces.clear();
-      for (OpenMesh::FaceHandle f : mesh.faces())
-        if (region[f] == sq.region) faces.push_back(f.idx());
       const std::uint64_t seed =
           options.seed ^ (0x9E3779B97F4A7C15ull * result.splits) ^ result.rounds;
       const VoronoiResult vr = voronoi->partition(faces, options.samples, seed, cell_of);
