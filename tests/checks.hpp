@@ -5,18 +5,75 @@
 #include <doctest/doctest.h>
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "diskify/error.hpp"
+#include "diskify/io.hpp"
 #include "diskify/mesh.hpp"
 #include "diskify/repair.hpp"
 
 namespace checks {
+
+/// The soup's triangles as a mesh, face i = soup face i (reversed if `flip`), without repair:
+/// every soup face must be a triangle that OpenMesh accepts.
+inline diskify::Mesh build_mesh(const diskify::Soup& soup, bool flip = false) {
+  diskify::Mesh mesh;
+  std::vector<OpenMesh::VertexHandle> vh;
+  for (const diskify::Vec3& p : soup.points) vh.push_back(mesh.add_vertex(p));
+  for (std::size_t f = 0; f < soup.n_faces(); ++f) {
+    REQUIRE(soup.degree(f) == 3);
+    const int* v = soup.face(f);
+    const OpenMesh::FaceHandle fh = flip ? mesh.add_face(vh[v[2]], vh[v[1]], vh[v[0]])
+                                         : mesh.add_face(vh[v[0]], vh[v[1]], vh[v[2]]);
+    REQUIRE(fh.is_valid());
+  }
+  return mesh;
+}
+
+inline diskify::Vec3 centroid(const diskify::Mesh& mesh, OpenMesh::FaceHandle f) {
+  diskify::Vec3 c(0, 0, 0);
+  for (OpenMesh::VertexHandle v : mesh.fv_range(f)) c += mesh.point(v);
+  return c / 3.0;
+}
+
+/// face_region(mesh)[f] = rule(face index, face centroid).
+inline void set_regions(diskify::Mesh& mesh,
+                        const std::function<int(int, const diskify::Vec3&)>& rule) {
+  auto region = diskify::face_region(mesh);
+  for (OpenMesh::FaceHandle f : mesh.faces()) region[f] = rule(f.idx(), centroid(mesh, f));
+}
+
+/// One more than the largest region id (0 for a mesh without faces).
+inline int region_count(diskify::Mesh& mesh) {
+  auto region = diskify::face_region(mesh);
+  int k = 0;
+  for (OpenMesh::FaceHandle f : mesh.faces()) k = std::max(k, region[f] + 1);
+  return k;
+}
+
+/// Calls f() and checks that it throws diskify::Error with `code` and a message containing
+/// `fragment`.
+template <class F>
+void expect_error(F&& f, diskify::ErrorCode code, const std::string& fragment) {
+  bool thrown = false;
+  try {
+    f();
+  } catch (const diskify::Error& e) {
+    thrown = true;
+    INFO("message: " << e.what());
+    CHECK(e.code() == code);
+    CHECK(std::string(e.what()).find(fragment) != std::string::npos);
+  }
+  CHECK(thrown);
+}
 
 /// The meshes of the shared folder named by $DISKIFY_SHARED_MESHES: the second column of its
 /// MANIFEST.tsv, as full paths, in manifest order. Empty when the variable is unset (the sweeps

@@ -2,9 +2,11 @@
 // read_soup and parsed for its UV properties, SVG and PNG layout pictures, write_result.
 
 #include <doctest/doctest.h>
+
 #include <stb/stb_image.h>
 #include <tiny_gltf.h>
 #include <unistd.h>
+#include "checks.hpp"
 
 #include <algorithm>
 #include <cstdint>
@@ -28,6 +30,8 @@
 namespace fs = std::filesystem;
 
 namespace {
+
+using checks::expect_error;
 
 using diskify::UvMesh;
 using diskify::Vec2;
@@ -356,20 +360,6 @@ void check_ply(const std::string& path, const UvMesh& mesh, const diskify::PlyOp
   CHECK(wrong_uv == 0);
   CHECK((per_vertex ? d.vertex_uv.size() : d.corner_uv.size()) ==
         (per_vertex ? split.point.size() : mesh.triangles.size()));
-}
-
-template <class F>
-void expect_error(F&& f, diskify::ErrorCode code, const std::string& fragment) {
-  bool thrown = false;
-  try {
-    f();
-  } catch (const diskify::Error& e) {
-    thrown = true;
-    INFO("message: " << e.what());
-    CHECK(e.code() == code);
-    CHECK(std::string(e.what()).find(fragment) != std::string::npos);
-  }
-  CHECK(thrown);
 }
 
 }  // namespace

@@ -31,6 +31,9 @@
 
 namespace {
 
+using checks::expect_error;
+using checks::region_count;
+
 using diskify::BoundaryShape;
 using diskify::ErrorCode;
 using diskify::Mesh;
@@ -71,13 +74,6 @@ Mesh segmented(const Soup& soup) {
 void set_regions(Mesh& mesh, const std::function<int(int)>& rule) {
   auto region = diskify::face_region(mesh);
   for (FaceHandle f : mesh.faces()) region[f] = rule(f.idx());
-}
-
-int region_count(Mesh& mesh) {
-  auto region = diskify::face_region(mesh);
-  int k = 0;
-  for (FaceHandle f : mesh.faces()) k = std::max(k, region[f] + 1);
-  return k;
 }
 
 ParameterizeOptions with(ParamMethod method, BoundaryShape boundary = BoundaryShape::circle) {
@@ -359,20 +355,6 @@ Soup finger(int rings) {
   for (int i = 0; i < 24; ++i)
     s.add_face({i * (rings + 1) + rings, ((i + 1) % 24) * (rings + 1) + rings, apex});
   return s;
-}
-
-template <class F>
-void expect_error(F&& f, ErrorCode code, const std::string& fragment) {
-  bool thrown = false;
-  try {
-    f();
-  } catch (const diskify::Error& e) {
-    thrown = true;
-    INFO("message: " << e.what());
-    CHECK(e.code() == code);
-    CHECK(std::string(e.what()).find(fragment) != std::string::npos);
-  }
-  CHECK(thrown);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <doctest/doctest.h>
 
+#include "checks.hpp"
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -25,6 +27,12 @@
 
 namespace {
 
+using checks::build_mesh;
+using checks::centroid;
+using checks::expect_error;
+using checks::region_count;
+using checks::set_regions;
+
 using diskify::Mesh;
 using diskify::PackMethod;
 using diskify::Vec2;
@@ -34,36 +42,6 @@ using OpenMesh::HalfedgeHandle;
 using OpenMesh::VertexHandle;
 
 constexpr double kPi = 3.14159265358979323846;
-
-Mesh build_mesh(const diskify::Soup& soup) {
-  Mesh mesh;
-  std::vector<VertexHandle> vh;
-  for (const Vec3& p : soup.points) vh.push_back(mesh.add_vertex(p));
-  for (std::size_t f = 0; f < soup.n_faces(); ++f) {
-    REQUIRE(soup.degree(f) == 3);
-    const int* v = soup.face(f);
-    REQUIRE(mesh.add_face(vh[v[0]], vh[v[1]], vh[v[2]]).is_valid());
-  }
-  return mesh;
-}
-
-Vec3 centroid(const Mesh& mesh, FaceHandle f) {
-  Vec3 c(0, 0, 0);
-  for (VertexHandle v : mesh.fv_range(f)) c += mesh.point(v);
-  return c / 3.0;
-}
-
-void set_regions(Mesh& mesh, const std::function<int(int, const Vec3&)>& rule) {
-  auto region = diskify::face_region(mesh);
-  for (FaceHandle f : mesh.faces()) region[f] = rule(f.idx(), centroid(mesh, f));
-}
-
-int region_count(Mesh& mesh) {
-  auto region = diskify::face_region(mesh);
-  int k = 0;
-  for (FaceHandle f : mesh.faces()) k = std::max(k, region[f] + 1);
-  return k;
-}
 
 std::array<Vec2, 3> face_uvs(Mesh& mesh, FaceHandle f) {
   auto uv = diskify::halfedge_uv(mesh);
@@ -287,20 +265,6 @@ Mesh spot_charts() {
   diskify::segment(r.mesh);
   diskify::parameterize_tutte(r.mesh);
   return r.mesh;
-}
-
-template <class F>
-void expect_error(F&& f, diskify::ErrorCode code, const std::string& fragment) {
-  bool thrown = false;
-  try {
-    f();
-  } catch (const diskify::Error& e) {
-    thrown = true;
-    INFO("message: " << e.what());
-    CHECK(e.code() == code);
-    CHECK(std::string(e.what()).find(fragment) != std::string::npos);
-  }
-  CHECK(thrown);
 }
 
 }  // namespace

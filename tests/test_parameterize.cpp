@@ -3,6 +3,8 @@
 
 #include <doctest/doctest.h>
 
+#include "checks.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -23,6 +25,11 @@
 
 namespace {
 
+using checks::build_mesh;
+using checks::centroid;
+using checks::region_count;
+using checks::set_regions;
+
 using diskify::ErrorCode;
 using diskify::Mesh;
 using diskify::Vec2;
@@ -34,20 +41,6 @@ using OpenMesh::VertexHandle;
 constexpr double kPi = 3.14159265358979323846;
 
 /// Triangle soup -> OpenMesh mesh, one mesh vertex per soup point; `flip` reverses every face.
-Mesh build_mesh(const diskify::Soup& soup, bool flip = false) {
-  Mesh mesh;
-  std::vector<VertexHandle> vh;
-  for (const Vec3& p : soup.points) vh.push_back(mesh.add_vertex(p));
-  for (std::size_t f = 0; f < soup.n_faces(); ++f) {
-    REQUIRE(soup.degree(f) == 3);
-    const int* v = soup.face(f);
-    const FaceHandle fh = flip ? mesh.add_face(vh[v[2]], vh[v[1]], vh[v[0]])
-                               : mesh.add_face(vh[v[0]], vh[v[1]], vh[v[2]]);
-    REQUIRE(fh.is_valid());
-  }
-  return mesh;
-}
-
 /// Soup a followed by soup b (b's indices shifted), no shared vertices.
 diskify::Soup concat(const diskify::Soup& a, const diskify::Soup& b, Vec3 shift) {
   diskify::Soup s = a;
@@ -72,24 +65,6 @@ diskify::Soup separate_triangles(int k) {
     s.add_face({3 * i, 3 * i + 1, 3 * i + 2});
   }
   return s;
-}
-
-Vec3 centroid(const Mesh& mesh, FaceHandle f) {
-  Vec3 c(0, 0, 0);
-  for (VertexHandle v : mesh.fv_range(f)) c += mesh.point(v);
-  return c / 3.0;
-}
-
-void set_regions(Mesh& mesh, const std::function<int(int, const Vec3&)>& rule) {
-  auto region = diskify::face_region(mesh);
-  for (FaceHandle f : mesh.faces()) region[f] = rule(f.idx(), centroid(mesh, f));
-}
-
-int region_count(Mesh& mesh) {
-  auto region = diskify::face_region(mesh);
-  int k = 0;
-  for (FaceHandle f : mesh.faces()) k = std::max(k, region[f] + 1);
-  return k;
 }
 
 /// Independent disk test of region r (std::map based, no halfedge walking): "" if the region is
