@@ -488,21 +488,19 @@ struct Placement {
   double shift = 0.0;  ///< the profile's shift
 };
 
-/// Packs the charts (in `order`) at f texels per density unit into a W x W square of texel
-/// columns, each chart at its lowest-top position over the orientations tried (ties: smaller
-/// x, then the earlier orientation). False as soon as one chart does not fit.
+/// Packs the charts (in a given order) at f texels per density unit into a W x W square of
+/// texel columns, each chart at its lowest-top position over the orientations tried (ties:
+/// smaller x, then the earlier orientation). False as soon as one chart does not fit.
 class Packer {
  public:
-  Packer(const std::vector<Chart>& charts, const std::vector<int>& order, int columns, double r,
-         int orientations, bool rectangles)
+  Packer(const std::vector<Chart>& charts, int columns, double r, int orientations, bool rectangles)
       : charts_(charts),
-        order_(order),
         columns_(columns),
         r_(r),
         orientations_(rectangles ? std::min(orientations, 2) : orientations),
         rectangles_(rectangles) {}
 
-  bool run(double f, std::vector<Placement>& placements) {
+  bool run(double f, const std::vector<int>& order, std::vector<Placement>& placements) {
     placements.assign(charts_.size(), Placement{});
     if (rectangles_)
       horizon_.assign(static_cast<std::size_t>(columns_), 0.0);
@@ -510,7 +508,7 @@ class Packer {
       occupied_.assign(static_cast<std::size_t>(columns_), {});
     widest_gap_.assign(static_cast<std::size_t>(columns_), 0.0);
     const double limit = static_cast<double>(columns_);
-    for (int index : order_) {
+    for (int index : order) {
       const Chart& chart = charts_[index];
       double best_top = limit;
       int best_x = -1, best_o = -1;
@@ -638,7 +636,6 @@ class Packer {
 
  private:
   const std::vector<Chart>& charts_;
-  const std::vector<int>& order_;
   int columns_;
   double r_;
   int orientations_;
@@ -711,17 +708,33 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
                                   groups.start[c + 1] - groups.start[c], points, hull));
   }
 
-  // Largest first: rectangle area, then longer side, then chart id.
-  std::vector<int> order(static_cast<std::size_t>(k));
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
-    const Chart &x = charts[a], &y = charts[b];
-    const double ax = x.w * x.h, ay = y.w * y.h;
-    if (ax != ay) return ax > ay;
-    const double sx = std::max(x.w, x.h), sy = std::max(y.w, y.h);
-    if (sx != sy) return sx > sy;
-    return a < b;
-  });
+  // Placement orders, largest first by one key each (ties: rectangle area, then longer side,
+  // then chart id): rectangle area, longer side, shorter side, chart area. A greedy packing
+  // depends on its order, and which order packs tightest depends on the charts' mix of sizes
+  // and shapes; a scale fits when one of them packs. Orders equal to an earlier one are dropped.
+  std::vector<std::vector<int>> orders;
+  {
+    std::vector<int> base(static_cast<std::size_t>(k));
+    std::iota(base.begin(), base.end(), 0);
+    std::sort(base.begin(), base.end(), [&](int a, int b) {
+      const Chart &x = charts[a], &y = charts[b];
+      const double ax = x.w * x.h, ay = y.w * y.h;
+      if (ax != ay) return ax > ay;
+      const double sx = std::max(x.w, x.h), sy = std::max(y.w, y.h);
+      if (sx != sy) return sx > sy;
+      return a < b;
+    });
+    orders.push_back(base);
+    double (*const keys[])(const Chart&) = {[](const Chart& c) { return std::max(c.w, c.h); },
+                                            [](const Chart& c) { return std::min(c.w, c.h); },
+                                            [](const Chart& c) { return c.area; }};
+    for (auto key : keys) {
+      std::vector<int> order = base;  // stable: ties keep the base order
+      std::stable_sort(order.begin(), order.end(),
+                       [&](int a, int b) { return key(charts[a]) > key(charts[b]); });
+      if (std::find(orders.begin(), orders.end(), order) == orders.end()) orders.push_back(order);
+    }
+  }
 
   // Scale bounds: the charts' area cannot exceed the square's, and the largest chart's shorter
   // side must fit between the paddings.
@@ -741,16 +754,18 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   if (widest > 0.0) upper = std::min(upper, free_side / widest);
   if (!std::isfinite(upper)) upper = longest > 0.0 ? free_side / longest : 1.0;
 
-  Packer packer(charts, order, columns, r, options.orientations,
-                options.method == PackMethod::skyline);
+  Packer packer(charts, columns, r, options.orientations, options.method == PackMethod::skyline);
   std::vector<Placement> best, trial;
   double best_scale = 0.0;
   auto fits = [&](double scale) {
     ++result.attempts;
-    if (!packer.run(scale * columns, trial)) return false;
-    best.swap(trial);
-    best_scale = scale;
-    return true;
+    for (const std::vector<int>& order : orders) {
+      if (!packer.run(scale * columns, order, trial)) continue;
+      best.swap(trial);
+      best_scale = scale;
+      return true;
+    }
+    return false;
   };
   if (!fits(upper)) {
     double hi = upper, lo = 0.9 * upper;

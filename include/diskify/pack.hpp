@@ -51,7 +51,7 @@ struct PackResult {
   /// resolution); 0 for grid. Charts without 3D area, or without UV area, are sized by their
   /// edge lengths instead (see pack()).
   double scale = 0.0;
-  int attempts = 0;  ///< skyline / horizon: packings tried by the search for the largest scale
+  int attempts = 0;  ///< skyline / horizon: scales tried by the search for the largest one
 };
 
 /// The paper's grid packing (section 4.3): charts, in region-id order, go row by row into a
@@ -69,13 +69,14 @@ PackResult pack_grid(Mesh& mesh, const PackOptions& options = {});
 /// its UV edge lengths sum to its 3D edge lengths instead, and a chart with neither collapses
 /// to a point), rotated to its minimum-area bounding rectangle (rotating calipers over its
 /// convex hull), then all charts get one common scale, the largest the search finds for which
-/// the packing fits the square. Charts are placed in order of decreasing rectangle area (ties
-/// by chart id), each in the best of `orientations` turns: the one whose top ends lowest, ties
-/// to the leftmost. Two charts are at least `padding` texels apart (in the max norm, hence
-/// also in the Euclidean norm), every UV is in [0,1]^2, and the same input gives bit-identical
-/// UVs. Throws diskify::Error(invalid_option) for options out of range or when the charts
-/// cannot fit at any scale (too many charts for the padding at this resolution), and
-/// diskify::Error(invalid_input) for bad region ids or non-finite UVs.
+/// the packing fits the square. Charts are placed greedily, largest first, each in the best of
+/// `orientations` turns: the one whose top ends lowest, ties to the leftmost. A scale fits when
+/// one of up to four orders packs (decreasing rectangle area, longer side, shorter side, chart
+/// area; ties by rectangle area, longer side, chart id), tried in that order. Two charts are at
+/// least `padding` texels apart (in the max norm, hence also in the Euclidean norm), every UV is in
+/// [0,1]^2, and the same input gives bit-identical UVs. Throws diskify::Error(invalid_option) for
+/// options out of range or when the charts cannot fit at any scale (too many charts for the padding
+/// at this resolution), and diskify::Error(invalid_input) for bad region ids or non-finite UVs.
 PackResult pack(Mesh& mesh, const PackOptions& options = {});
 
 }  // namespace diskify
