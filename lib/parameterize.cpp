@@ -40,10 +40,16 @@ namespace {
 
 constexpr double kTwoPi = 6.28318530717958647692;
 constexpr double kPi = 0.5 * kTwoPi;
-/// Ellipse boundary: the longest axis at most this many times the shortest.
+/// Ellipse and rounded boundaries: the longest axis at most this many times the shortest.
 constexpr double kMaxEllipseAspect = 8.0;
-/// Ellipse boundary: chords per half ellipse in its arc-length table.
+/// Ellipse and rounded boundaries: chords per half curve in its arc-length table.
 constexpr int kEllipseSamples = 512;
+/// Rounded boundary: the curve x^4 + y^4 + e (x^2 + y^2) = 1 + e before its stretch. e = 0 is
+/// the superellipse, whose curvature vanishes at the four axis points (there, three boundary
+/// points are collinear to fourth order); e > 0 keeps the curvature >= 0.048 (half-width 1;
+/// the unit circle has 1) while the curve still fills 91.8% of its bounding square (the
+/// superellipse 92.7%, the ellipse pi / 4 = 78.5%).
+constexpr double kRoundedEpsilon = 0.1;
 /// Boundary edges shorter than this fraction of the loop's mean edge length are lengthened to it.
 constexpr double kBoundaryEdgeFloor = 1e-3;
 /// A UV triangle is degenerate when |signed area| <= kDegenerateRelArea * A, A = the sum of
@@ -458,16 +464,30 @@ int farthest_vertex(const Chart& c, const Workspace& ws, bool boundary_only) {
   return best;
 }
 
-/// Ellipse boundary. The chart's length d: the longest of the edge paths between boundary
-/// vertices that two sweeps find (from boundary vertex 0 to the farthest boundary vertex A,
-/// from A to the farthest B); its width w: the largest edge-path distance of any vertex from
-/// that A-B path. Aspect a / b = (d / 2) / w, clamped to [1, kMaxEllipseAspect] (both are
-/// edge-path lengths, so the zigzag of mesh paths cancels out: a round disk gets ~1, a 6:1
-/// strip ~6). A goes to (1, 0) and B to (-1, 0); the two boundary arcs between them go onto the
-/// two halves of the ellipse by arc length (each its own). Points of an ellipse are in strictly
-/// convex position: no three are collinear, so no triangle collapses. Returns false (the
+/// Point at polar angle t of the rounded boundary's unit curve x^4 + y^4 + e (x^2 + y^2) = 1 + e
+/// (e = kRoundedEpsilon): on the ray, u = r^2 solves g u^2 + e u = 1 + e with g = cos^4 + sin^4
+/// in [1/2, 1], a quadratic with one positive root (written without cancellation).
+Vec2 rounded_point(double t) {
+  const double ct = std::cos(t), st = std::sin(t);
+  const double g = ct * ct * ct * ct + st * st * st * st;
+  const double e = kRoundedEpsilon;
+  const double u = 2.0 * (1.0 + e) / (e + std::sqrt(e * e + 4.0 * g * (1.0 + e)));
+  const double r = std::sqrt(u);
+  return Vec2(r * ct, r * st);
+}
+
+/// Ellipse and rounded boundaries. The chart's length d: the longest of the edge paths between
+/// boundary vertices that two sweeps find (from boundary vertex 0 to the farthest boundary
+/// vertex A, from A to the farthest B); its width w: the largest edge-path distance of any
+/// vertex from that A-B path. Aspect a / b = (d / 2) / w, clamped to [1, kMaxEllipseAspect]
+/// (both are edge-path lengths, so the zigzag of mesh paths cancels out: a round disk gets ~1,
+/// a 6:1 strip ~6). The curve, x in [-1, 1] and y in [-b, b]: the ellipse x^2 + (y / b)^2 = 1,
+/// or the rounded curve (rounded_point) with y scaled by b. A goes to (1, 0) and B to (-1, 0);
+/// the two boundary arcs between them go onto the two halves of the curve by arc length (each
+/// its own). Both curves are strictly convex (positive curvature everywhere, which a stretch
+/// keeps): no three boundary points are collinear, so no triangle collapses. Returns false (the
 /// caller uses the circle) when the chart has no extent.
-bool place_ellipse(const Chart& c, Workspace& ws, std::vector<Vec2>& uv) {
+bool place_oval(const Chart& c, BoundaryShape shape, Workspace& ws, std::vector<Vec2>& uv) {
   const int nb = c.nb;
   if (nb < 3) return false;
   std::vector<int>& sources = ws.sources;
@@ -489,15 +509,21 @@ bool place_ellipse(const Chart& c, Workspace& ws, std::vector<Vec2>& uv) {
   const double aspect =
       width > 0.0 ? std::clamp(0.5 * length / width, 1.0, kMaxEllipseAspect) : kMaxEllipseAspect;
   const double b = 1.0 / aspect;
+  const bool rounded = shape == BoundaryShape::rounded;
+  auto curve = [&](double t) {  // t in [0, pi]: the upper half, from (1, 0) to (-1, 0)
+    const Vec2 p = rounded ? rounded_point(t) : Vec2(std::cos(t), std::sin(t));
+    return Vec2(p[0], b * p[1]);
+  };
 
   // Chord lengths of the upper half, angle 0 .. pi, at kEllipseSamples steps.
   std::vector<double>& table = ws.distance;  // free again
   table.assign(static_cast<std::size_t>(kEllipseSamples) + 1, 0.0);
   const double step = kPi / kEllipseSamples;
+  Vec2 previous = curve(0.0);
   for (int j = 1; j <= kEllipseSamples; ++j) {
-    const double t0 = (j - 1) * step, t1 = j * step;
-    table[j] =
-        table[j - 1] + std::hypot(std::cos(t1) - std::cos(t0), b * (std::sin(t1) - std::sin(t0)));
+    const Vec2 next = curve(j * step);
+    table[j] = table[j - 1] + (next - previous).norm();
+    previous = next;
   }
   auto half_point = [&](double fraction) {  // fraction of the half's length, in [0, 1]
     const double target = fraction * table[kEllipseSamples];
@@ -505,8 +531,7 @@ bool place_ellipse(const Chart& c, Workspace& ws, std::vector<Vec2>& uv) {
     const int j = std::min(kEllipseSamples, static_cast<int>(it - table.begin()));
     const double span = table[j] - table[j - 1];
     const double w = span > 0.0 ? std::clamp((target - table[j - 1]) / span, 0.0, 1.0) : 0.0;
-    const double angle = (j - 1 + w) * step;
-    return Vec2(std::cos(angle), b * std::sin(angle));
+    return curve((j - 1 + w) * step);
   };
 
   boundary_arcs(c, ws.arc);
@@ -534,7 +559,9 @@ void place_boundary(const Chart& c, BoundaryShape shape, Workspace& ws, std::vec
   boundary_arcs(c, ws.arc);
   const std::vector<double>& arc = ws.arc;
   const double total = arc[nb];
-  if (shape == BoundaryShape::ellipse && place_ellipse(c, ws, uv)) return;
+  if ((shape == BoundaryShape::ellipse || shape == BoundaryShape::rounded) &&
+      place_oval(c, shape, ws, uv))
+    return;
   if (shape != BoundaryShape::square) {
     for (int i = 0; i < nb; ++i) {
       const double angle = kTwoPi * (arc[i] / total);
@@ -958,15 +985,18 @@ const char* to_string(BoundaryShape shape) {
       return "square";
     case BoundaryShape::ellipse:
       return "ellipse";
+    case BoundaryShape::rounded:
+      return "rounded";
   }
   return "unknown";
 }
 
 BoundaryShape parse_boundary_shape(const std::string& name) {
-  for (BoundaryShape s : {BoundaryShape::circle, BoundaryShape::square, BoundaryShape::ellipse})
+  for (BoundaryShape s : {BoundaryShape::circle, BoundaryShape::square, BoundaryShape::ellipse,
+                          BoundaryShape::rounded})
     if (name == to_string(s)) return s;
-  throw Error(ErrorCode::invalid_option,
-              "unknown boundary shape '" + name + "' (expected circle, square or ellipse)");
+  throw Error(ErrorCode::invalid_option, "unknown boundary shape '" + name +
+                                             "' (expected rounded, ellipse, circle or square)");
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -990,7 +1020,7 @@ ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) 
                                                  ")");
   }
   if (options.boundary != BoundaryShape::circle && options.boundary != BoundaryShape::square &&
-      options.boundary != BoundaryShape::ellipse)
+      options.boundary != BoundaryShape::ellipse && options.boundary != BoundaryShape::rounded)
     throw Error(ErrorCode::invalid_option, "unknown boundary shape (value " +
                                                std::to_string(static_cast<int>(options.boundary)) +
                                                ")");
@@ -1176,11 +1206,10 @@ ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) 
       case ParamMethod::arap: {
         // Bijective start: mean value on the circle (Tutte if that fails), scaled to the chart's
         // 3D area so that the rigid energy compares like with like.
-        // The ellipse start is used when asked for (closer to the chart's shape), the square
-        // never (its collapsed triangles could not unfold without a flip).
-        const BoundaryShape start = options.boundary == BoundaryShape::ellipse
-                                        ? BoundaryShape::ellipse
-                                        : BoundaryShape::circle;
+        // The rounded or ellipse start is used when asked for (closer to the chart's shape),
+        // the square never (its collapsed triangles could not unfold without a flip).
+        const BoundaryShape start =
+            options.boundary == BoundaryShape::square ? BoundaryShape::circle : options.boundary;
         place_boundary(chart, start, ws, local_uv);
         if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why))
           tutte(chart, start, ws, local_uv);

@@ -363,8 +363,11 @@ TEST_CASE("methods: names round-trip, unknown names and bad options throw") {
   for (ParamMethod m : kAllMethods) CHECK(diskify::parse_param_method(diskify::to_string(m)) == m);
   CHECK(std::string(diskify::to_string(ParamMethod::mvc)) == "mvc");
   CHECK(std::string(diskify::to_string(ParamMethod::arap)) == "arap");
-  for (BoundaryShape b : {BoundaryShape::circle, BoundaryShape::square, BoundaryShape::ellipse})
+  for (BoundaryShape b : {BoundaryShape::circle, BoundaryShape::square, BoundaryShape::ellipse,
+                          BoundaryShape::rounded})
     CHECK(diskify::parse_boundary_shape(diskify::to_string(b)) == b);
+  CHECK(std::string(diskify::to_string(BoundaryShape::rounded)) == "rounded");
+  CHECK(ParameterizeOptions{}.boundary == BoundaryShape::rounded);
   CHECK(std::string(diskify::to_string(BoundaryShape::square)) == "square");
   CHECK(std::string(diskify::to_string(BoundaryShape::ellipse)) == "ellipse");
   expect_error([] { diskify::parse_param_method("cotan"); }, ErrorCode::invalid_option, "'cotan'");
@@ -715,20 +718,113 @@ TEST_CASE("methods: ellipse boundary fits the chart's shape") {
   }
 }
 
-TEST_CASE("methods: ellipse boundary spreads a long chart's area more evenly than the circle") {
+/// Boundary UVs of a one-region mesh (one chart), counter-clockwise by polar angle (both fitted
+/// boundaries are star-shaped around the origin).
+std::vector<Vec2> boundary_by_angle(Mesh& mesh) {
+  int inconsistent = 0;
+  std::vector<Vec2> points;
+  for (const auto& [key, p] : chart_uvs(mesh, inconsistent))
+    if (!chart_interior(mesh, VertexHandle(key.first), key.second)) points.push_back(p);
+  CHECK(inconsistent == 0);
+  std::sort(points.begin(), points.end(), [](const Vec2& a, const Vec2& b) {
+    return std::atan2(a[1], a[0]) < std::atan2(b[1], b[0]);
+  });
+  return points;
+}
+
+/// Area of the polygon through `points` (in order) over the area of their bounding box.
+double box_fill(const std::vector<Vec2>& points) {
+  double area = 0.0, x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec2 &a = points[i], &b = points[(i + 1) % points.size()];
+    area += 0.5 * (a[0] * b[1] - a[1] * b[0]);
+    x0 = std::min(x0, a[0]);
+    x1 = std::max(x1, a[0]);
+    y0 = std::min(y0, a[1]);
+    y1 = std::max(y1, a[1]);
+  }
+  return area / ((x1 - x0) * (y1 - y0));
+}
+
+TEST_CASE("methods: rounded boundary fits the chart's shape, strictly convex") {
+  // Every boundary point lies on one curve x^4 + (y / b)^4 + 0.1 (x^2 + (y / b)^2) = 1.1: each
+  // point gives Y = (y / b)^2 from Y^2 + 0.1 Y = 1.1 - x^4 - 0.1 x^2, hence b^2 = y^2 / Y. A long
+  // strip gets a long curve, a round disk almost a square one; consecutive boundary points
+  // always turn left (no three collinear), and the curve fills more of its box than an ellipse.
+  struct Case {
+    std::string name;
+    Soup soup;
+    double min_aspect, max_aspect;
+  };
+  const Case cases[] = {
+      {"24 x 4 strip",
+       fixtures::grid(24, 4, false, false, [](int i, int j) { return Vec3(i, j, 0.0); }), 2.5, 7.0},
+      {"round disk", ring_disk(8, 0.0, 1), 1.0, 1.15},
+      {"capped tube", finger(2), 1.0, 2.0}};
+  for (const Case& c : cases) {
+    Mesh mesh = repaired(c.soup);
+    set_regions(mesh, [](int) { return 0; });
+    for (ParamMethod m : {ParamMethod::tutte, ParamMethod::mvc}) {
+      INFO(c.name << ", " << std::string(diskify::to_string(m)));
+      const ParameterizeResult result =
+          diskify::parameterize(mesh, with(m, BoundaryShape::rounded));
+      const Recount r = check_truthful(mesh, result);
+      CHECK(r.flipped == 0);
+      CHECK(r.degenerate == 0);
+      const std::vector<Vec2> boundary = boundary_by_angle(mesh);
+      REQUIRE(boundary.size() >= 8);
+      double b2_min = std::numeric_limits<double>::infinity(), b2_max = 0, x_max = 0;
+      double min_turn = std::numeric_limits<double>::infinity();
+      bool major_end = false;
+      for (std::size_t i = 0; i < boundary.size(); ++i) {
+        const Vec2& p = boundary[i];
+        const Vec2& q = boundary[(i + 1) % boundary.size()];
+        const Vec2& t = boundary[(i + 2) % boundary.size()];
+        min_turn = std::min(min_turn, signed_area(p, q, t));
+        x_max = std::max(x_max, std::abs(p[0]));
+        if (p == Vec2(1.0, 0.0)) major_end = true;
+        if (std::abs(p[0]) > 0.9) continue;  // b^2 from these is ill-conditioned
+        const double rhs = 1.1 - std::pow(p[0], 4) - 0.1 * p[0] * p[0];
+        const double y2 = 0.5 * (-0.1 + std::sqrt(0.01 + 4.0 * rhs));
+        const double b2 = p[1] * p[1] / y2;
+        b2_min = std::min(b2_min, b2);
+        b2_max = std::max(b2_max, b2);
+      }
+      CHECK(major_end);
+      CHECK(x_max <= 1.0 + 1e-12);
+      CHECK(min_turn > 0.0);
+      REQUIRE(b2_max > 0);
+      CHECK(b2_max - b2_min <= 1e-9 * b2_max);
+      const double aspect = 1.0 / std::sqrt(b2_max);
+      INFO("aspect " << aspect);
+      CHECK(aspect >= c.min_aspect * (1.0 - 1e-9));
+      CHECK(aspect <= c.max_aspect);
+      const double rounded_fill = box_fill(boundary);
+      diskify::parameterize(mesh, with(m, BoundaryShape::ellipse));
+      const double ellipse_fill = box_fill(boundary_by_angle(mesh));
+      INFO("box fill: rounded " << rounded_fill << ", ellipse " << ellipse_fill);
+      CHECK(ellipse_fill <= 0.25 * 3.14159265358979 + 1e-9);  // inscribed in its ellipse
+      CHECK(rounded_fill > ellipse_fill + 0.05);
+      CHECK(rounded_fill <= 0.93);  // the curve itself fills 91.8%
+    }
+  }
+}
+
+TEST_CASE("methods: fitted boundaries spread a long chart's area more evenly than the circle") {
   Mesh mesh =
       repaired(fixtures::grid(24, 4, false, false, [](int i, int j) { return Vec3(i, j, 0.0); }));
   set_regions(mesh, [](int) { return 0; });
-  for (ParamMethod m : {ParamMethod::tutte, ParamMethod::mvc}) {
-    INFO(std::string(diskify::to_string(m)));
-    check_truthful(mesh, diskify::parameterize(mesh, with(m, BoundaryShape::circle)));
-    const double circle = area_spread(mesh);
-    const ParameterizeResult result = diskify::parameterize(mesh, with(m, BoundaryShape::ellipse));
-    CHECK(check_truthful(mesh, result).flipped == 0);
-    const double ellipse = area_spread(mesh);
-    INFO("circle " << circle << ", ellipse " << ellipse);
-    CHECK(ellipse < 0.5 * circle);
-  }
+  for (ParamMethod m : {ParamMethod::tutte, ParamMethod::mvc})
+    for (BoundaryShape fitted : {BoundaryShape::ellipse, BoundaryShape::rounded}) {
+      INFO(std::string(diskify::to_string(m)) << ", " << diskify::to_string(fitted));
+      check_truthful(mesh, diskify::parameterize(mesh, with(m, BoundaryShape::circle)));
+      const double circle = area_spread(mesh);
+      const ParameterizeResult result = diskify::parameterize(mesh, with(m, fitted));
+      CHECK(check_truthful(mesh, result).flipped == 0);
+      const double spread = area_spread(mesh);
+      INFO("circle " << circle << ", fitted " << spread);
+      CHECK(spread < 0.5 * circle);
+    }
 }
 
 TEST_CASE("methods: degenerate triangles give finite UVs with every method") {

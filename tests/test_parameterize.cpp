@@ -162,9 +162,13 @@ std::map<std::pair<int, int>, Vec2> chart_uvs(Mesh& mesh, int& inconsistent) {
   return out;
 }
 
-/// Checks every property Tutte's embedding must have on every region of the mesh; `on_circle`:
-/// the boundary is on the unit circle (else only inside the unit disk, as the ellipse's).
-void check_tutte(Mesh& mesh, const diskify::ParameterizeResult& result, bool on_circle) {
+/// Checks every property Tutte's embedding must have on every region of the mesh, with the
+/// boundary on `shape`: the circle puts it on the unit circle, the ellipse inside the unit disk,
+/// the rounded curve inside [-1, 1]^2.
+void check_tutte(Mesh& mesh, const diskify::ParameterizeResult& result,
+                 diskify::BoundaryShape shape) {
+  const bool on_circle = shape == diskify::BoundaryShape::circle;
+  const bool in_square = shape == diskify::BoundaryShape::rounded;
   auto region = diskify::face_region(mesh);
   CHECK(result.charts == static_cast<std::size_t>(region_count(mesh)));
   CHECK(result.flipped_triangles == 0);
@@ -187,7 +191,8 @@ void check_tutte(Mesh& mesh, const diskify::ParameterizeResult& result, bool on_
   for (const auto& [key, p] : charts) {
     const VertexHandle v(key.first);
     const int r = key.second;
-    outside = std::max(outside, p.norm() - 1.0);
+    outside =
+        std::max(outside, (in_square ? std::max(std::abs(p[0]), std::abs(p[1])) : p.norm()) - 1.0);
     bool interior = !mesh.is_boundary(v);
     for (FaceHandle f : mesh.vf_range(v)) interior = interior && region[f] == r;
     if (!interior) {
@@ -284,14 +289,19 @@ diskify::ParameterizeOptions tutte_on(diskify::BoundaryShape shape) {
   return o;
 }
 
-/// parameterize_tutte with the boundary on the circle, then on the fitted ellipse (the
-/// default): every check of check_tutte holds for both.
+/// parameterize_tutte with the boundary on the fitted rounded curve (the default), on the
+/// fitted ellipse, then on the circle: every check of check_tutte holds for each, and the mesh
+/// keeps the circle's UVs.
 void check_tutte(Mesh& mesh) {
-  INFO("circle");
-  check_tutte(mesh, diskify::parameterize_tutte(mesh, tutte_on(diskify::BoundaryShape::circle)),
-              true);
+  using diskify::BoundaryShape;
+  INFO("rounded (default)");
+  check_tutte(mesh, diskify::parameterize_tutte(mesh), BoundaryShape::rounded);
   INFO("ellipse");
-  check_tutte(mesh, diskify::parameterize_tutte(mesh), false);
+  check_tutte(mesh, diskify::parameterize_tutte(mesh, tutte_on(BoundaryShape::ellipse)),
+              BoundaryShape::ellipse);
+  INFO("circle");
+  check_tutte(mesh, diskify::parameterize_tutte(mesh, tutte_on(BoundaryShape::circle)),
+              BoundaryShape::circle);
 }
 }  // namespace
 
@@ -354,7 +364,7 @@ TEST_CASE("parameterize: single triangle is inscribed in the circle by arc lengt
   Mesh mesh = build_mesh(s);
   set_regions(mesh, [](int, const Vec3&) { return 0; });
   const auto result = diskify::parameterize_tutte(mesh, tutte_on(diskify::BoundaryShape::circle));
-  check_tutte(mesh, result, true);
+  check_tutte(mesh, result, diskify::BoundaryShape::circle);
   const Vec2 a = uv_of(mesh, 0), b = uv_of(mesh, 1), c = uv_of(mesh, 2);
   CHECK(std::abs(angle_from(a, b) - 2 * kPi * 3 / 12) <= 1e-12);
   CHECK(std::abs(angle_from(a, c) - 2 * kPi * 8 / 12) <= 1e-12);
@@ -408,9 +418,7 @@ TEST_CASE("parameterize: zero-length boundary edges") {
     s.points[3] = s.points[0];
     Mesh mesh = build_mesh(s);
     set_regions(mesh, [](int, const Vec3&) { return 0; });
-    check_tutte(mesh);  // ends on the ellipse: the angles below are the circle's
-    check_tutte(mesh, diskify::parameterize_tutte(mesh, tutte_on(diskify::BoundaryShape::circle)),
-                true);
+    check_tutte(mesh);  // ends on the circle: the angles below are the circle's
     const double expected = 2 * kPi * 1e-3 / 8.001;
     CHECK(angle_from(uv_of(mesh, 0), uv_of(mesh, 3)) == doctest::Approx(expected).epsilon(1e-9));
   }

@@ -92,13 +92,13 @@ int main(int argc, char** argv) {
   app.add_option("--weight", weight, "cut pipeline: boundary weight, length or sharpness")
       ->check(CLI::IsMember({"length", "sharpness"}))
       ->capture_default_str();
-  std::string param = "tutte", pack = "horizon", boundary = "ellipse";
+  std::string param = "tutte", pack = "horizon", boundary = "rounded";
   app.add_option("--param", param, "unwrapping: tutte, mvc, harmonic, lscm or arap")
       ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap"}))
       ->capture_default_str();
   app.add_option("--boundary", boundary,
-                 "fixed boundary of tutte/mvc/harmonic: circle, ellipse or square")
-      ->check(CLI::IsMember({"circle", "ellipse", "square"}))
+                 "fixed boundary of tutte/mvc/harmonic: rounded, ellipse, circle or square")
+      ->check(CLI::IsMember({"rounded", "ellipse", "circle", "square"}))
       ->capture_default_str();
   app.add_option("--pack", pack, "packing: horizon, skyline or grid")
       ->check(CLI::IsMember({"horizon", "skyline", "grid"}))

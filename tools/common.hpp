@@ -96,7 +96,7 @@ struct CommonArgs {
   bool no_merge = false;
   std::uint64_t seed = 0;
   bool quiet = false;
-  std::string param = "tutte", boundary = "ellipse", pack = "horizon", layout;
+  std::string param = "tutte", boundary = "rounded", pack = "horizon", layout;
   int resolution = diskify::PackOptions{}.resolution;
   double padding = diskify::PackOptions{}.padding;
   std::string render, checker;  ///< 3D pictures: by region, with a checker texture

@@ -19,28 +19,32 @@ enum class ParamMethod {
 };
 
 enum class BoundaryShape {
-  circle,  ///< unit circle by arc length (strictly convex: no collapsed triangles)
-  square,  ///< perimeter of [0,1]^2 by arc length; triangles with all corners on one side collapse
-  ellipse  ///< the default: an ellipse with the chart's length-to-width ratio (edge-path
-           ///< length between the two boundary vertices farthest apart, over twice the largest
-           ///< distance from that path; clamped to [1, 8]), its two ends on the major axis and
-           ///< each boundary arc between them on one half by arc length. Strictly convex: no
-           ///< collapsed triangles. Measured on the shared meshes against the circle: lower area
-           ///< and angle distortion and slightly higher packing utilization (BENCHMARKS.md)
+  circle,   ///< unit circle by arc length (strictly convex: no collapsed triangles)
+  square,   ///< perimeter of [0,1]^2 by arc length; triangles with all corners on one side collapse
+  ellipse,  ///< an ellipse with the chart's length-to-width ratio (edge-path length between the
+            ///< two boundary vertices farthest apart, over twice the largest distance from that
+            ///< path; clamped to [1, 8]), its two ends on the major axis and each boundary arc
+            ///< between them on one half by arc length. Strictly convex: no collapsed triangles.
+  rounded   ///< the default: a rounded rectangle, the curve x^4 + y^4 + 0.1 (x^2 + y^2) = 1.1
+            ///< stretched to the chart's length-to-width ratio and placed as the ellipse is. Its
+            ///< curvature stays positive (strictly convex: no collapsed triangles) and it fills
+            ///< 91.8% of its bounding rectangle (the ellipse 78.5%), so charts pack tighter:
+            ///< measured on the shared meshes against the ellipse, higher packing utilization
+            ///< for slightly higher distortion (BENCHMARKS.md)
 };
 
 /// "tutte", "mvc", "harmonic", "lscm", "arap".
 const char* to_string(ParamMethod method);
 /// Inverse of to_string(ParamMethod); throws diskify::Error(invalid_option) naming the value.
 ParamMethod parse_param_method(const std::string& name);
-/// "circle", "square", "ellipse".
+/// "circle", "square", "ellipse", "rounded".
 const char* to_string(BoundaryShape shape);
 /// Inverse of to_string(BoundaryShape); throws diskify::Error(invalid_option) naming the value.
 BoundaryShape parse_boundary_shape(const std::string& name);
 
 struct ParameterizeOptions {
   ParamMethod method = ParamMethod::tutte;          ///< per-chart method
-  BoundaryShape boundary = BoundaryShape::ellipse;  ///< fixed boundary of tutte, mvc, harmonic
+  BoundaryShape boundary = BoundaryShape::rounded;  ///< fixed boundary of tutte, mvc, harmonic
                                                     ///< (lscm and arap have free boundaries)
   int arap_iterations = 10;       ///< maximum local/global iterations per chart (>= 0)
   double arap_tolerance = 0.0;    ///< stop once the relative ARAP energy decrease of an iteration
@@ -71,10 +75,10 @@ struct ParameterizeResult {
 /// diskify::Error(topology). Throws Error(invalid_option) for arap_iterations < 0 or a negative
 /// or non-finite arap_tolerance. Never writes NaN or infinite coordinates.
 ///
-/// Chart scale: tutte, mvc and harmonic charts lie in the unit disk (circle, and ellipse: major
-/// semi-axis 1) or [0,1]^2 (square); lscm and arap charts are in the mesh's units (lscm pins two
-/// boundary vertices at their 3D distance; arap starts from the mvc map scaled to the chart's 3D
-/// area).
+/// Chart scale: tutte, mvc and harmonic charts lie in the unit disk (circle), in [-1, 1]^2
+/// (ellipse and rounded: their long half-axis is 1) or in [0,1]^2 (square); lscm and arap charts
+/// are in the mesh's units (lscm pins two boundary vertices at their 3D distance; arap starts from
+/// the mvc map scaled to the chart's 3D area).
 ///
 /// Per method (boundary vertices by arc length, as parameterize_tutte):
 /// - tutte: uniform Laplacian, sparse Cholesky. Square boundary: the corners are the boundary
@@ -92,8 +96,9 @@ struct ParameterizeResult {
 ///   vertex at (0, 0) and the one farthest from it at (d, 0). Triangle areas are floored as for
 ///   harmonic. Flips are counted, not repaired.
 /// - arap: local/global (Liu et al. 2008) from the mvc map with the ellipse boundary when
-///   options.boundary is ellipse, else the circle (never the square), cotangent
-///   Laplacian factored once per chart (one vertex pinned); a global step that makes a
+///   options.boundary is ellipse or rounded (from the rounded one it ends with higher angle
+///   distortion), else the circle (never the square), cotangent Laplacian factored once per
+///   chart (one vertex pinned); a global step that makes a
 ///   positive triangle non-positive is halved toward the previous UVs (up to 10 times, else the
 ///   chart stops at its previous UVs), so arap adds no flips to its bijective start.
 /// Any failed solve or non-finite result redoes the chart with Tutte (circle for lscm and arap,
