@@ -1206,10 +1206,14 @@ ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) 
       case ParamMethod::arap: {
         // Bijective start: mean value on the circle (Tutte if that fails), scaled to the chart's
         // 3D area so that the rigid energy compares like with like.
-        // The rounded or ellipse start is used when asked for (closer to the chart's shape),
-        // the square never (its collapsed triangles could not unfold without a flip).
+        // The ellipse start when a fitted boundary is asked for (closer to the chart's shape;
+        // from the rounded start, whose corners ARAP's free boundary does not keep, it ends
+        // with higher angle distortion), else the circle: never the square (its collapsed
+        // triangles could not unfold without a flip).
         const BoundaryShape start =
-            options.boundary == BoundaryShape::square ? BoundaryShape::circle : options.boundary;
+            options.boundary == BoundaryShape::ellipse || options.boundary == BoundaryShape::rounded
+                ? BoundaryShape::ellipse
+                : BoundaryShape::circle;
         place_boundary(chart, start, ws, local_uv);
         if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why))
           tutte(chart, start, ws, local_uv);

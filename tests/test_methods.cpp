@@ -810,6 +810,26 @@ TEST_CASE("methods: rounded boundary fits the chart's shape, strictly convex") {
   }
 }
 
+TEST_CASE("methods: arap starts from the ellipse when the boundary is rounded (the default)") {
+  // ARAP moves the boundary freely: the rounded curve's corners do not survive it, and from the
+  // ellipse start it ends with lower angle distortion. So rounded and ellipse give the same arap
+  // map, and the circle (also asked for with the square) another one.
+  Mesh mesh = repaired(finger(3));
+  set_regions(mesh, [](int) { return 0; });
+  auto uvs = [&](BoundaryShape b) {
+    check_truthful(mesh, diskify::parameterize(mesh, with(ParamMethod::arap, b)));
+    int inconsistent = 0;
+    auto out = chart_uvs(mesh, inconsistent);
+    CHECK(inconsistent == 0);
+    return out;
+  };
+  const auto ellipse = uvs(BoundaryShape::ellipse);
+  CHECK(uvs(BoundaryShape::rounded) == ellipse);
+  const auto circle = uvs(BoundaryShape::circle);
+  CHECK(circle != ellipse);
+  CHECK(uvs(BoundaryShape::square) == circle);
+}
+
 TEST_CASE("methods: fitted boundaries spread a long chart's area more evenly than the circle") {
   Mesh mesh =
       repaired(fixtures::grid(24, 4, false, false, [](int i, int j) { return Vec3(i, j, 0.0); }));
