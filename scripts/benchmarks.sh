@@ -41,7 +41,10 @@ rm -rf "$tmp"
 for m in tutte mvc harmonic lscm arap; do
   $bench "$meshes" --runs 1 --param "$m" --csv "$out/param_$m.csv"
 done
-# The ellipse boundary (default) against the circle.
+# The rounded boundary (default) against the ellipse and the circle (arap: its start).
+for m in tutte mvc; do
+  $bench "$meshes" --runs 1 --param "$m" --boundary ellipse --csv "$out/param_${m}_ellipse.csv"
+done
 for m in tutte mvc arap; do
   $bench "$meshes" --runs 1 --param "$m" --boundary circle --csv "$out/param_${m}_circle.csv"
 done
