@@ -202,6 +202,10 @@ constexpr double kRasterSlack = 1e-7;
 constexpr double kScaleTolerance = 1e-3;
 /// Hard cap on the packings one search tries (the bracket shrinks long before).
 constexpr int kMaxAttempts = 80;
+/// Further placement orders are tried for at most this many charts: the order matters most for
+/// few charts, and a scale that no order packs costs one packing per order (1280 icosphere
+/// patches: 2.8 s with four orders, 1.0 s with one).
+constexpr int kMaxOrderedCharts = 256;
 /// A UV may leave [0,1] by this much through rounding before it is clamped; more is a bug.
 constexpr double kClampSlack = 1e-9;
 
@@ -711,7 +715,8 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   // Placement orders, largest first by one key each (ties: rectangle area, then longer side,
   // then chart id): rectangle area, longer side, shorter side, chart area. A greedy packing
   // depends on its order, and which order packs tightest depends on the charts' mix of sizes
-  // and shapes; a scale fits when one of them packs. Orders equal to an earlier one are dropped.
+  // and shapes; a scale fits when one of them packs. Orders equal to an earlier one are dropped,
+  // and above kMaxOrderedCharts charts only the first is used.
   std::vector<std::vector<int>> orders;
   {
     std::vector<int> base(static_cast<std::size_t>(k));
@@ -729,6 +734,7 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
                                             [](const Chart& c) { return std::min(c.w, c.h); },
                                             [](const Chart& c) { return c.area; }};
     for (auto key : keys) {
+      if (k > kMaxOrderedCharts) break;
       std::vector<int> order = base;  // stable: ties keep the base order
       std::stable_sort(order.begin(), order.end(),
                        [&](int a, int b) { return key(charts[a]) > key(charts[b]); });

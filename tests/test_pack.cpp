@@ -486,8 +486,15 @@ TEST_CASE("pack: 1280 charts, fast") {
   const auto result = diskify::pack(mesh);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  MESSAGE("1280 charts packed in " << seconds << " s, utilization " << result.utilization);
-  CHECK(seconds < 5.0);  // ~0.2 s in Release on the CI machine; sanitizer builds are slower
+  MESSAGE("1280 charts packed in " << seconds << " s, utilization " << result.utilization << ", "
+                                   << result.attempts << " packings tried");
+  // A guard against a blow-up, not a benchmark: ~0.9 s in Release on the project's machine
+  // (12 packings of 1280 rounded outlines); sanitizer builds run several times slower.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  CHECK(seconds < 30.0);
+#else
+  CHECK(seconds < 10.0);
+#endif
   diskify::PackOptions o;
   check_packing(mesh, result, o);
   check_density(mesh, result);

@@ -72,7 +72,8 @@ PackResult pack_grid(Mesh& mesh, const PackOptions& options = {});
 /// the packing fits the square. Charts are placed greedily, largest first, each in the best of
 /// `orientations` turns: the one whose top ends lowest, ties to the leftmost. A scale fits when
 /// one of up to four orders packs (decreasing rectangle area, longer side, shorter side, chart
-/// area; ties by rectangle area, longer side, chart id), tried in that order. Two charts are at
+/// area; ties by rectangle area, longer side, chart id), tried in that order; above 256 charts
+/// only the first order is used. Two charts are at
 /// least `padding` texels apart (in the max norm, hence also in the Euclidean norm), every UV is in
 /// [0,1]^2, and the same input gives bit-identical UVs. Throws diskify::Error(invalid_option) for
 /// options out of range or when the charts cannot fit at any scale (too many charts for the padding
