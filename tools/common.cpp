@@ -131,10 +131,10 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
       ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap"}))
       ->capture_default_str();
   app.add_option("--boundary", a.boundary,
-                 "fixed boundary of tutte/mvc/harmonic (and arap's start): rounded (a rounded "
-                 "rectangle fitted to the chart's length and width, packs tightest), ellipse "
-                 "(fitted the same way), circle, or square (triangles with all corners on one "
-                 "side collapse)")
+                 "fixed boundary of tutte/mvc/harmonic: rounded (a rounded rectangle fitted to "
+                 "the chart's length and width, packs tightest), ellipse (fitted the same way), "
+                 "circle, or square (triangles with all corners on one side collapse); arap "
+                 "starts from the ellipse for rounded and ellipse, else from the circle")
       ->check(CLI::IsMember({"rounded", "ellipse", "circle", "square"}))
       ->capture_default_str();
   app.add_option("--pack", a.pack,
