@@ -480,14 +480,19 @@ TEST_CASE("methods: harmonic flips on an obtuse lifted grid; the fallback redoes
   CHECK(safe.fallbacks == 1);
   CHECK(safe.fallbacks_to_mvc == 1);
   CHECK(safe.harmonic_flips_replaced == r.flipped);
-  // The replacement is exactly the mvc map.
+  // The replacement is exactly the mvc map, at every corner (a boundary halfedge has no face,
+  // hence no corner: its UV is never written, and comparing that memory could see NaN != NaN).
   auto uv = diskify::halfedge_uv(mesh);
   std::vector<Vec2> after_fallback;
   for (HalfedgeHandle h : mesh.halfedges()) after_fallback.push_back(uv[h]);
   diskify::parameterize(mesh, with(ParamMethod::mvc));
-  std::size_t different = 0;
-  for (HalfedgeHandle h : mesh.halfedges())
+  std::size_t different = 0, corners = 0;
+  for (HalfedgeHandle h : mesh.halfedges()) {
+    if (mesh.is_boundary(h)) continue;
+    ++corners;
     if (!(uv[h] == after_fallback[h.idx()])) ++different;
+  }
+  CHECK(corners == 3 * mesh.n_faces());
   CHECK(different == 0);
 }
 
