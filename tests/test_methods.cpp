@@ -676,53 +676,6 @@ double area_spread(Mesh& mesh) {
   return spread;
 }
 
-TEST_CASE("methods: ellipse boundary fits the chart's shape") {
-  // Every boundary point lies on one axis-aligned ellipse x^2 + (y / b)^2 = 1 (each point gives
-  // b^2 = y^2 / (1 - x^2)); a long strip gets a long ellipse, a round disk almost a circle.
-  struct Case {
-    std::string name;
-    Soup soup;
-    double min_aspect, max_aspect;
-  };
-  const Case cases[] = {
-      {"24 x 4 strip",
-       fixtures::grid(24, 4, false, false, [](int i, int j) { return Vec3(i, j, 0.0); }), 2.5, 7.0},
-      {"round disk", ring_disk(8, 0.0, 1), 1.0, 1.15},
-      {"capped tube", finger(2), 1.0, 2.0}};
-  for (const Case& c : cases) {
-    Mesh mesh = repaired(c.soup);
-    set_regions(mesh, [](int) { return 0; });
-    for (ParamMethod m : {ParamMethod::tutte, ParamMethod::mvc}) {
-      INFO(c.name << ", " << std::string(diskify::to_string(m)));
-      const ParameterizeResult result =
-          diskify::parameterize(mesh, with(m, BoundaryShape::ellipse));
-      const Recount r = check_truthful(mesh, result);
-      CHECK(r.flipped == 0);
-      CHECK(r.degenerate == 0);
-      int inconsistent = 0;
-      double b2_min = std::numeric_limits<double>::infinity(), b2_max = 0, x_max = 0;
-      bool major_end = false;
-      for (const auto& [key, p] : chart_uvs(mesh, inconsistent)) {
-        if (chart_interior(mesh, VertexHandle(key.first), key.second)) continue;
-        x_max = std::max(x_max, std::abs(p[0]));
-        if (p == Vec2(1.0, 0.0)) major_end = true;
-        if (std::abs(p[0]) > 0.9) continue;  // b^2 from these is ill-conditioned
-        const double b2 = p[1] * p[1] / (1.0 - p[0] * p[0]);
-        b2_min = std::min(b2_min, b2);
-        b2_max = std::max(b2_max, b2);
-      }
-      CHECK(major_end);
-      CHECK(x_max <= 1.0 + 1e-12);
-      REQUIRE(b2_max > 0);
-      CHECK(b2_max - b2_min <= 1e-9 * b2_max);
-      const double aspect = 1.0 / std::sqrt(b2_max);
-      INFO("aspect " << aspect);
-      CHECK(aspect >= c.min_aspect * (1.0 - 1e-9));
-      CHECK(aspect <= c.max_aspect);
-    }
-  }
-}
-
 /// Boundary UVs of a one-region mesh (one chart), counter-clockwise by polar angle (both fitted
 /// boundaries are star-shaped around the origin).
 std::vector<Vec2> boundary_by_angle(Mesh& mesh) {
@@ -751,11 +704,22 @@ double box_fill(const std::vector<Vec2>& points) {
   return area / ((x1 - x0) * (y1 - y0));
 }
 
-TEST_CASE("methods: rounded boundary fits the chart's shape, strictly convex") {
-  // Every boundary point lies on one curve x^4 + (y / b)^4 + 0.1 (x^2 + (y / b)^2) = 1.1: each
-  // point gives Y = (y / b)^2 from Y^2 + 0.1 Y = 1.1 - x^4 - 0.1 x^2, hence b^2 = y^2 / Y. A long
-  // strip gets a long curve, a round disk almost a square one; consecutive boundary points
-  // always turn left (no three collinear), and the curve fills more of its box than an ellipse.
+/// b^2 of the axis-aligned fitted curve (x in [-1, 1], y in [-b, b]) through a boundary point p
+/// with |x| < 1. Ellipse x^2 + (y / b)^2 = 1: b^2 = y^2 / (1 - x^2). Rounded x^4 + (y / b)^4 +
+/// 0.1 (x^2 + (y / b)^2) = 1.1: Y = (y / b)^2 solves Y^2 + 0.1 Y = 1.1 - x^4 - 0.1 x^2, and
+/// b^2 = y^2 / Y.
+double fitted_b2(BoundaryShape shape, const Vec2& p) {
+  const double x2 = p[0] * p[0];
+  if (shape == BoundaryShape::ellipse) return p[1] * p[1] / (1.0 - x2);
+  const double rhs = 1.1 - x2 * x2 - 0.1 * x2;
+  return p[1] * p[1] / (0.5 * (-0.1 + std::sqrt(0.01 + 4.0 * rhs)));
+}
+
+TEST_CASE("methods: fitted boundaries (ellipse, rounded) fit the chart's shape, strictly convex") {
+  // Every boundary point lies on one axis-aligned fitted curve with a single b (fitted_b2); a
+  // long strip gets a long curve, a round disk almost a circle or a square one; consecutive
+  // boundary points always turn left (no three collinear), and the rounded curve fills more of
+  // its box than the ellipse.
   struct Case {
     std::string name;
     Soup soup;
@@ -766,51 +730,52 @@ TEST_CASE("methods: rounded boundary fits the chart's shape, strictly convex") {
        fixtures::grid(24, 4, false, false, [](int i, int j) { return Vec3(i, j, 0.0); }), 2.5, 7.0},
       {"round disk", ring_disk(8, 0.0, 1), 1.0, 1.15},
       {"capped tube", finger(2), 1.0, 2.0}};
+  const BoundaryShape shapes[] = {BoundaryShape::ellipse, BoundaryShape::rounded};
   for (const Case& c : cases) {
     Mesh mesh = repaired(c.soup);
     set_regions(mesh, [](int) { return 0; });
     for (ParamMethod m : {ParamMethod::tutte, ParamMethod::mvc}) {
-      INFO(c.name << ", " << std::string(diskify::to_string(m)));
-      const ParameterizeResult result =
-          diskify::parameterize(mesh, with(m, BoundaryShape::rounded));
-      const Recount r = check_truthful(mesh, result);
-      CHECK(r.flipped == 0);
-      CHECK(r.degenerate == 0);
-      const std::vector<Vec2> boundary = boundary_by_angle(mesh);
-      REQUIRE(boundary.size() >= 8);
-      double b2_min = std::numeric_limits<double>::infinity(), b2_max = 0, x_max = 0;
-      double min_turn = std::numeric_limits<double>::infinity();
-      bool major_end = false;
-      for (std::size_t i = 0; i < boundary.size(); ++i) {
-        const Vec2& p = boundary[i];
-        const Vec2& q = boundary[(i + 1) % boundary.size()];
-        const Vec2& t = boundary[(i + 2) % boundary.size()];
-        min_turn = std::min(min_turn, signed_area(p, q, t));
-        x_max = std::max(x_max, std::abs(p[0]));
-        if (p == Vec2(1.0, 0.0)) major_end = true;
-        if (std::abs(p[0]) > 0.9) continue;  // b^2 from these is ill-conditioned
-        const double rhs = 1.1 - std::pow(p[0], 4) - 0.1 * p[0] * p[0];
-        const double y2 = 0.5 * (-0.1 + std::sqrt(0.01 + 4.0 * rhs));
-        const double b2 = p[1] * p[1] / y2;
-        b2_min = std::min(b2_min, b2);
-        b2_max = std::max(b2_max, b2);
+      double fill[2] = {0.0, 0.0};  // box_fill per entry of `shapes`
+      for (int s = 0; s < 2; ++s) {
+        INFO(c.name << ", " << std::string(diskify::to_string(m)) << ", "
+                    << diskify::to_string(shapes[s]));
+        const ParameterizeResult result = diskify::parameterize(mesh, with(m, shapes[s]));
+        const Recount r = check_truthful(mesh, result);
+        CHECK(r.flipped == 0);
+        CHECK(r.degenerate == 0);
+        const std::vector<Vec2> boundary = boundary_by_angle(mesh);
+        REQUIRE(boundary.size() >= 8);
+        double b2_min = std::numeric_limits<double>::infinity(), b2_max = 0, x_max = 0;
+        double min_turn = std::numeric_limits<double>::infinity();
+        bool major_end = false;
+        for (std::size_t i = 0; i < boundary.size(); ++i) {
+          const Vec2& p = boundary[i];
+          const Vec2& q = boundary[(i + 1) % boundary.size()];
+          const Vec2& t = boundary[(i + 2) % boundary.size()];
+          min_turn = std::min(min_turn, signed_area(p, q, t));
+          x_max = std::max(x_max, std::abs(p[0]));
+          if (p == Vec2(1.0, 0.0)) major_end = true;
+          if (std::abs(p[0]) > 0.9) continue;  // b^2 from these is ill-conditioned
+          const double b2 = fitted_b2(shapes[s], p);
+          b2_min = std::min(b2_min, b2);
+          b2_max = std::max(b2_max, b2);
+        }
+        CHECK(major_end);
+        CHECK(x_max <= 1.0 + 1e-12);
+        CHECK(min_turn > 0.0);
+        REQUIRE(b2_max > 0);
+        CHECK(b2_max - b2_min <= 1e-9 * b2_max);
+        const double aspect = 1.0 / std::sqrt(b2_max);
+        INFO("aspect " << aspect);
+        CHECK(aspect >= c.min_aspect * (1.0 - 1e-9));
+        CHECK(aspect <= c.max_aspect);
+        fill[s] = box_fill(boundary);
       }
-      CHECK(major_end);
-      CHECK(x_max <= 1.0 + 1e-12);
-      CHECK(min_turn > 0.0);
-      REQUIRE(b2_max > 0);
-      CHECK(b2_max - b2_min <= 1e-9 * b2_max);
-      const double aspect = 1.0 / std::sqrt(b2_max);
-      INFO("aspect " << aspect);
-      CHECK(aspect >= c.min_aspect * (1.0 - 1e-9));
-      CHECK(aspect <= c.max_aspect);
-      const double rounded_fill = box_fill(boundary);
-      diskify::parameterize(mesh, with(m, BoundaryShape::ellipse));
-      const double ellipse_fill = box_fill(boundary_by_angle(mesh));
-      INFO("box fill: rounded " << rounded_fill << ", ellipse " << ellipse_fill);
-      CHECK(ellipse_fill <= 0.25 * 3.14159265358979 + 1e-9);  // inscribed in its ellipse
-      CHECK(rounded_fill > ellipse_fill + 0.05);
-      CHECK(rounded_fill <= 0.93);  // the curve itself fills 91.8%
+      INFO(c.name << ", " << std::string(diskify::to_string(m)) << ", box fill: ellipse " << fill[0]
+                  << ", rounded " << fill[1]);
+      CHECK(fill[0] <= 0.25 * 3.14159265358979 + 1e-9);  // inscribed in its ellipse
+      CHECK(fill[1] > fill[0] + 0.05);
+      CHECK(fill[1] <= 0.93);  // the curve itself fills 91.8%
     }
   }
 }
