@@ -27,6 +27,7 @@ namespace {
 
 using checks::build_mesh;
 using checks::centroid;
+using checks::expect_error;
 using checks::region_count;
 using checks::set_regions;
 
@@ -230,20 +231,6 @@ double angle_from(const Vec2& ref, const Vec2& q) {
   while (a < 0) a += 2 * kPi;
   while (a >= 2 * kPi) a -= 2 * kPi;
   return a;
-}
-
-template <class F>
-void expect_error(F&& f, ErrorCode code, const std::string& fragment) {
-  bool thrown = false;
-  try {
-    f();
-  } catch (const diskify::Error& e) {
-    thrown = true;
-    INFO("message: " << e.what());
-    CHECK(e.code() == code);
-    CHECK(std::string(e.what()).find(fragment) != std::string::npos);
-  }
-  CHECK(thrown);
 }
 
 Mesh icosphere_octants(int levels) {
