@@ -204,7 +204,7 @@ constexpr double kScaleTolerance = 1e-3;
 constexpr int kMaxAttempts = 80;
 /// Further placement orders are tried for at most this many charts: the order matters most for
 /// few charts, and a scale that no order packs costs one packing per order (1280 icosphere
-/// patches: 2.8 s with four orders, 1.0 s with one).
+/// patches: 2.8 s with four orders, 0.9 s with one).
 constexpr int kMaxOrderedCharts = 256;
 /// A UV may leave [0,1] by this much through rounding before it is clamped; more is a bug.
 constexpr double kClampSlack = 1e-9;
@@ -733,13 +733,13 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
     double (*const keys[])(const Chart&) = {[](const Chart& c) { return std::max(c.w, c.h); },
                                             [](const Chart& c) { return std::min(c.w, c.h); },
                                             [](const Chart& c) { return c.area; }};
-    for (auto key : keys) {
-      if (k > kMaxOrderedCharts) break;
-      std::vector<int> order = base;  // stable: ties keep the base order
-      std::stable_sort(order.begin(), order.end(),
-                       [&](int a, int b) { return key(charts[a]) > key(charts[b]); });
-      if (std::find(orders.begin(), orders.end(), order) == orders.end()) orders.push_back(order);
-    }
+    if (k <= kMaxOrderedCharts)
+      for (auto key : keys) {
+        std::vector<int> order = base;  // stable: ties keep the base order
+        std::stable_sort(order.begin(), order.end(),
+                         [&](int a, int b) { return key(charts[a]) > key(charts[b]); });
+        if (std::find(orders.begin(), orders.end(), order) == orders.end()) orders.push_back(order);
+      }
   }
 
   // Scale bounds: the charts' area cannot exceed the square's, and the largest chart's shorter
