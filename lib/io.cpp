@@ -52,6 +52,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -821,6 +822,9 @@ struct PlyHeader {
     std::string name;
     long long count = 0;
     std::vector<std::string> properties;  // "list:NAME" for list properties
+    /// Per property, in bytes: the list's count type (0 for a scalar) and the item (or
+    /// scalar) type; -1 for a type name PLY does not define.
+    std::vector<std::pair<int, int>> sizes;
   };
   std::string format;  // ascii, binary_little_endian, binary_big_endian
   std::vector<Element> elements;
@@ -837,6 +841,17 @@ struct PlyHeader {
     return e ? e->count : 0;
   }
 };
+
+/// Bytes of a PLY scalar type (both the PLY 1.0 names and the sized ones), -1 if unknown.
+int ply_type_size(const std::string& type) {
+  static const std::pair<const char*, int> sizes[] = {
+      {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+      {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+      {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+  for (const auto& [name, size] : sizes)
+    if (type == name) return size;
+  return -1;
+}
 
 PlyHeader parse_ply_header(const std::string& path, const std::string& data) {
   PlyHeader h;
@@ -872,11 +887,15 @@ PlyHeader parse_ply_header(const std::string& path, const std::string& data) {
     } else if (kw == "property") {
       std::string type, name;
       in >> type;
+      std::pair<int, int> size{0, 0};
       if (type == "list") {
         std::string count_type, item_type;
         in >> count_type >> item_type;
+        const int count_size = ply_type_size(count_type);
+        size = {count_size > 0 ? count_size : -1, ply_type_size(item_type)};
         type = "list:";
       } else {
+        size.second = ply_type_size(type);
         type.clear();
       }
       in >> name;
@@ -884,6 +903,7 @@ PlyHeader parse_ply_header(const std::string& path, const std::string& data) {
         fail(ErrorCode::parse, path,
              "line " + std::to_string(lines.line()) + ": malformed PLY property line");
       h.elements.back().properties.push_back(type + name);
+      h.elements.back().sizes.push_back(size);
     }
     // comment / obj_info: ignored.
   }
@@ -926,6 +946,62 @@ void check_ascii_ply_body(const std::string& path, const std::string& data, cons
   }
 }
 
+/// OpenMesh's binary PLY reader does not check its reads: on a file that ends early it goes on
+/// with values it never read (valgrind: branches on uninitialised memory), so what it returns
+/// depends on the memory it had. Walk the body first: every element record, its scalar
+/// properties by size and its lists by their counts, must lie inside the file. A property of a
+/// type PLY does not define stops the walk (OpenMesh's reader then decides, as before).
+void check_binary_ply_body(const std::string& path, const std::string& data, const PlyHeader& h) {
+  const bool big = h.format == "binary_big_endian";
+  const std::size_t size = data.size();
+  std::size_t at = h.body;
+  auto truncated = [&](const PlyHeader::Element& el, long long record) {
+    fail(ErrorCode::parse, path,
+         "cannot parse PLY file (truncated or malformed): the binary body ends in element '" +
+             el.name + "' " + std::to_string(record) + " of " + std::to_string(el.count));
+  };
+  auto read_count = [&](int bytes) {  // an unsigned or signed count; only its size matters here
+    std::uint64_t v = 0;
+    for (int i = 0; i < bytes; ++i) {
+      const auto byte = static_cast<unsigned char>(data[at + (big ? i : bytes - 1 - i)]);
+      v = (v << 8) | byte;
+    }
+    return v;
+  };
+  for (const PlyHeader::Element& el : h.elements) {
+    if (el.properties.empty()) continue;
+    std::size_t fixed = 0;  // bytes of a record without lists
+    bool lists = false;
+    for (const auto& [count_bytes, item_bytes] : el.sizes) {
+      if (count_bytes < 0 || item_bytes < 0) return;
+      if (count_bytes > 0)
+        lists = true;
+      else
+        fixed += static_cast<std::size_t>(item_bytes);
+    }
+    if (!lists) {
+      const std::size_t left = size - at;
+      if (static_cast<unsigned long long>(el.count) > left / fixed)
+        truncated(el, static_cast<long long>(left / fixed));
+      at += static_cast<std::size_t>(el.count) * fixed;
+      continue;
+    }
+    for (long long record = 0; record < el.count; ++record)
+      for (const auto& [count_bytes, item_bytes] : el.sizes) {
+        if (count_bytes == 0) {
+          if (size - at < static_cast<std::size_t>(item_bytes)) truncated(el, record);
+          at += static_cast<std::size_t>(item_bytes);
+          continue;
+        }
+        if (size - at < static_cast<std::size_t>(count_bytes)) truncated(el, record);
+        const std::uint64_t n = read_count(count_bytes);
+        at += static_cast<std::size_t>(count_bytes);
+        if (n > (size - at) / static_cast<std::size_t>(item_bytes)) truncated(el, record);
+        at += static_cast<std::size_t>(n) * static_cast<std::size_t>(item_bytes);
+      }
+  }
+}
+
 Soup read_ply(const std::string& path, const std::string& data) {
   const PlyHeader header = parse_ply_header(path, data);
   const long long nv = header.count("vertex"), nf = header.count("face");
@@ -941,7 +1017,10 @@ Soup read_ply(const std::string& path, const std::string& data) {
   const PlyHeader::Element* face = header.element("face");
   if (nf > 0 && !has(face, "list:vertex_indices") && !has(face, "list:vertex_index"))
     fail(ErrorCode::parse, path, "PLY face element has no 'vertex_indices' list property");
-  if (header.format == "ascii") check_ascii_ply_body(path, data, header);
+  if (header.format == "ascii")
+    check_ascii_ply_body(path, data, header);
+  else
+    check_binary_ply_body(path, data, header);
 
   Soup soup;
   SoupImporter importer(soup, static_cast<std::size_t>(nv), static_cast<std::size_t>(nf));

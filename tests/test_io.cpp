@@ -476,11 +476,21 @@ TEST_CASE("io: truncated files") {
                ErrorCode::parse,
                "truncated PLY file: header declares 3 vertices and 5 faces, read 3 vertices and");
   const std::vector<Vec3> pts = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
-  // The reader's own message (captured from omerr) follows the colon.
+  // Binary bodies are walked before OpenMesh reads them (it would go on past the end with values
+  // it never read): the message names the element and record where the file ends.
   expect_error(dir.write("tb.ply", binary_ply(pts, {{0, 1, 2}}, false, false, 3, 4)),
-               ErrorCode::parse, "cannot parse PLY file (truncated or malformed): ");
+               ErrorCode::parse,
+               "cannot parse PLY file (truncated or malformed): the binary body ends in element "
+               "'face' 1 of 4");
   expect_error(dir.write("hugeb.ply", binary_ply(pts, {{0, 1, 2}}, false, false, 2000000000, 1)),
-               ErrorCode::parse, "cannot parse PLY file (truncated or malformed)");
+               ErrorCode::parse,
+               "cannot parse PLY file (truncated or malformed): the binary body ends in element "
+               "'vertex' 4 of 2000000000");
+  const std::string two = binary_ply(pts, {{0, 1, 2}, {0, 2, 1}}, true, true);
+  expect_error(dir.write("cutb.ply", two.substr(0, two.size() - 2)), ErrorCode::parse,
+               "the binary body ends in element 'face' 1 of 2");
+  expect_error(dir.write("cutv.ply", two.substr(0, two.size() - 40)), ErrorCode::parse,
+               "the binary body ends in element 'vertex' 1 of 3");
   expect_error(dir.write("nohead.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"),
                ErrorCode::parse, "no 'end_header'");
   const std::string stl = binary_stl({{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)},
