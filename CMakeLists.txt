@@ -26,7 +26,12 @@ find_library(DISKIFY_STB_LIBRARY stb REQUIRED)  # stb_image_write (libstb-dev)
 include(cmake/DiskifyWarnings.cmake)
 
 add_library(diskify STATIC
-  lib/io.cpp
+  lib/io/read.cpp
+  lib/io/obj.cpp
+  lib/io/off.cpp
+  lib/io/ply.cpp
+  lib/io/stl.cpp
+  lib/io/write.cpp
   lib/repair.cpp
   lib/topology.cpp
   lib/dual_graph.cpp

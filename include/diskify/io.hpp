@@ -4,7 +4,8 @@
 /// exactly what the file says (no vertex duplication, no dropped or re-split faces), and writing
 /// Diskify's results. PLY goes through OpenMesh's reader and a recording importer; OBJ, ascii
 /// OFF and STL through exact parsers of our own, because OpenMesh 9's readers change those
-/// files silently (see the comment at the top of lib/io.cpp for what was measured).
+/// files silently (see the comments at the top of lib/io/read.cpp and of each format's file,
+/// lib/io/obj.cpp, off.cpp, ply.cpp and stl.cpp, for what was measured).
 
 #include <array>
 #include <cstdint>
