@@ -42,6 +42,7 @@ add_library(diskify STATIC
   lib/export.cpp
   lib/render.cpp
   lib/squeeze.cpp
+  lib/atlas.cpp
 )
 add_library(diskify::diskify ALIAS diskify)
 target_include_directories(diskify PUBLIC

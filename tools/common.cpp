@@ -24,55 +24,12 @@ void Stopwatch::stop() {
 void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options,
                 const AtlasOptions& atlas, bool unwrap,
                 const std::function<void(const std::string&)>& progress) {
-  auto stage = [&](const char* name) {
-    if (progress) progress(name);
-  };
-  {
-    stage("repair");
-    Stopwatch w(run.seconds, "repair");
-    diskify::repair(run.soup, run.repaired);  // in place: no copy of the mesh
-  }
-  diskify::CutOptions o = options;
-  o.segment.progress = progress;
-  if (pipeline == Pipeline::segment) {
-    run.segmentation = diskify::segment(run.repaired.mesh, o.segment);
-    for (auto& s : run.segmentation.seconds) run.seconds.push_back(s);
-  } else {
-    run.cut = diskify::cut_to_disk(run.repaired.mesh, o);
-    run.segmentation = run.cut.segmentation;
-    for (auto& s : run.cut.seconds) run.seconds.push_back(s);
-  }
-  if (!unwrap) return;
-  {
-    stage("parameterize");
-    Stopwatch w(run.seconds, "parameterize");
-    run.parameterization = diskify::parameterize(run.repaired.mesh, atlas.parameterize);
-    if (atlas.split_squeezed) {
-      diskify::SqueezeOptions squeeze = atlas.squeeze;
-      squeeze.seed = options.segment.seed;
-      if (pipeline == Pipeline::segment) {
-        run.squeeze =
-            diskify::split_squeezed_charts(run.repaired.mesh, atlas.parameterize, squeeze);
-        if (run.squeeze.rounds > 0) run.segmentation.regions = run.squeeze.charts;
-      } else {
-        run.squeeze = diskify::slit_squeezed_disks(run.repaired.mesh, atlas.parameterize, squeeze);
-      }
-      if (run.squeeze.rounds > 0) run.parameterization = run.squeeze.parameterization;
-    }
-  }
-  {
-    stage("pack");
-    Stopwatch w(run.seconds, "pack");
-    try {
-      run.packing = diskify::pack(run.repaired.mesh, atlas.pack);
-    } catch (const diskify::Error& e) {
-      if (e.code() != diskify::ErrorCode::invalid_option ||
-          atlas.pack.method == diskify::PackMethod::grid)
-        throw;
-      run.pack_fallback = e.what();  // e.g. too many charts for the padding: never fail on it
-      run.packing = diskify::pack_grid(run.repaired.mesh, atlas.pack);
-    }
-  }
+  AtlasOptions o = atlas;
+  o.pipeline = pipeline;
+  o.cut = options;
+  o.unwrap = unwrap;
+  o.progress = progress;
+  diskify::make_atlas(run.soup, o, run);
 }
 
 Run run_pipeline(const std::string& input, Pipeline pipeline, const diskify::CutOptions& options,

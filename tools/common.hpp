@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "diskify/atlas.hpp"
 #include "diskify/cut.hpp"
 #include "diskify/export.hpp"
 #include "diskify/io.hpp"
@@ -41,41 +42,18 @@ class Stopwatch {
   bool running_ = true;
 };
 
-enum class Pipeline {
-  segment,  ///< disk charts: segment (Algorithms 1-2)
-  cut       ///< one disk per component: segment, then cut (Algorithm 3)
-};
+using Pipeline = diskify::Pipeline;
+using AtlasOptions = diskify::AtlasOptions;
 
-/// Everything the pipeline produced for one input.
-struct Run {
+/// Everything the pipeline produced for one input: the library's AtlasResult (seconds start
+/// with "read") plus the input and its soup.
+struct Run : diskify::AtlasResult {
   std::string input;
   diskify::Soup soup;
-  diskify::RepairResult repaired;
-  diskify::SegmentResult segmentation;  ///< also set for Pipeline::cut
-  diskify::CutResult cut;               ///< Pipeline::cut only
-  diskify::ParameterizeResult parameterization;
-  diskify::SqueezeResult squeeze;  ///< Pipeline::segment with AtlasOptions::split_squeezed
-  diskify::PackResult packing;
-  std::string pack_fallback;  ///< why the grid was used instead of the requested packer
-  /// read, repair, dual_graph, voronoi, refine, merge, [cut_graph, cut,] parameterize, pack
-  Seconds seconds;
 };
 
-/// How the disks are unwrapped and packed.
-struct AtlasOptions {
-  diskify::ParameterizeOptions parameterize;
-  /// Split the charts the map squeezes (Pipeline::segment; run.segmentation.regions then
-  /// counts the final charts) or slit them (Pipeline::cut: still one disk per component), and
-  /// parameterize again (squeeze.hpp). Timed within "parameterize".
-  bool split_squeezed = true;
-  diskify::SqueezeOptions squeeze;
-  diskify::PackOptions pack;
-};
-
-/// The stages after `read`, on run.soup (already set): repair, then the pipeline's stages, then
-/// (if `unwrap`) the parameterization of every disk and the packing. If the packer cannot fit
-/// the charts at the requested padding and resolution, the grid packing is used and
-/// run.pack_fallback says why.
+/// make_atlas on run.soup (already set) with `atlas`, its pipeline, cut options, unwrap flag and
+/// progress callback replaced by the arguments.
 void run_stages(Run& run, Pipeline pipeline, const diskify::CutOptions& options,
                 const AtlasOptions& atlas, bool unwrap,
                 const std::function<void(const std::string&)>& progress);
