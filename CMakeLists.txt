@@ -33,7 +33,12 @@ add_library(diskify STATIC
   lib/voronoi.cpp
   lib/refine.cpp
   lib/merge.cpp
-  lib/parameterize.cpp
+  lib/parameterize/parameterize.cpp
+  lib/parameterize/boundary.cpp
+  lib/parameterize/fixed_boundary.cpp
+  lib/parameterize/lscm.cpp
+  lib/parameterize/arap.cpp
+  lib/parameterize/sparse_lu.cpp
   lib/pack.cpp
   lib/segment.cpp
   lib/cut_graph.cpp

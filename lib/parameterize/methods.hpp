@@ -1,0 +1,80 @@
+#pragma once
+/// \file methods.hpp
+/// Private to lib/parameterize/: the buffers every method reuses from chart to chart, and the
+/// per-chart methods, one file each (boundary.cpp, fixed_boundary.cpp, lscm.cpp, arap.cpp),
+/// that parameterize.cpp (the driver) dispatches to. Every method reads a Chart and writes one
+/// UV per local vertex.
+
+#include <Eigen/SparseCholesky>
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "chart.hpp"
+#include "diskify/parameterize.hpp"
+#include "sparse_lu.hpp"
+
+namespace diskify::param {
+
+/// Buffers and solvers reused from chart to chart.
+struct Workspace {
+  Triplets triplets;
+  SparseMatrix matrix;
+  UvMatrix rhs, solution;
+  Eigen::VectorXd rhs1, solution1;
+  std::vector<double> diagonal, arc;
+  std::vector<int> var;
+  Eigen::SimplicialLDLT<SparseMatrix> ldlt;
+  SymmetricPatternLU lu;
+  // ARAP
+  std::vector<std::array<Vec2, 3>> frames;
+  std::vector<std::array<double, 3>> half_cot;  // weight of the edge opposite each corner
+  std::vector<Vec2> rotation;                   // (cos, sin) per triangle
+  std::vector<Vec2> next, trial;
+  std::vector<char> positive;
+  // ellipse boundary
+  std::vector<int> adjacency_start, adjacency;
+  int adjacency_chart = -1;
+  std::vector<double> distance;
+  std::vector<int> predecessor, sources;
+};
+
+// boundary.cpp
+
+/// Arc length of every boundary vertex from vertex 0 (arc[nb] = total): boundary edges shorter
+/// than kBoundaryEdgeFloor x the mean are lengthened to it; a loop of length 0 gets unit edges.
+void boundary_arcs(const Chart& c, std::vector<double>& arc);
+
+/// Writes uv[0..nb) for the boundary loop with `shape` (see BoundaryShape), by arc length.
+void place_boundary(const Chart& c, BoundaryShape shape, Workspace& ws, std::vector<Vec2>& uv);
+
+// fixed_boundary.cpp
+
+enum class Weights { uniform, mean_value, cotangent };
+
+/// Interior vertices solve sum_j w_ij (u_i - u_j) = 0 with uv[0..nb) fixed. Returns false (with
+/// a reason) if a factorization or solve fails or gives non-finite values.
+bool solve_fixed_boundary(const Chart& c, Weights weights, Workspace& ws, std::vector<Vec2>& uv,
+                          std::string& why);
+
+/// Tutte's embedding on `shape`; the last resort of every method, so a failure throws
+/// Error(solver).
+void tutte(const Chart& c, BoundaryShape shape, Workspace& ws, std::vector<Vec2>& uv);
+
+// lscm.cpp
+
+/// Least-squares conformal map with two pinned boundary vertices; false if the solve fails.
+bool solve_lscm(const Chart& c, Workspace& ws, std::vector<Vec2>& uv);
+
+// arap.cpp
+
+struct ArapStats {
+  std::size_t iterations = 0, halvings = 0, rejected = 0;
+};
+
+/// ARAP local/global refinement of the bijective start in uv, flip-safe; false if a solve fails.
+bool run_arap(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
+              std::vector<Vec2>& uv, ArapStats& stats);
+
+}  // namespace diskify::param

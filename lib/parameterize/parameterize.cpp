@@ -1,0 +1,356 @@
+/// \file parameterize/parameterize.cpp
+/// Per-chart parameterization of every disk region (paper section 4.3): Tutte (uniform weights),
+/// Floater's mean-value coordinates and harmonic (cotangent) maps with a fixed boundary, LSCM with
+/// a free boundary, and ARAP local/global refinement.
+///
+/// Cost: faces are grouped by region with one counting sort; every per-region step (local
+/// numbering, boundary walk, connectivity check, assembly, solve, UV write) touches only the
+/// region's own faces, vertices and halfedges. Scratch arrays of mesh size are stamped with the
+/// region id instead of being cleared, and per-chart buffers and solvers are reused, so many small
+/// regions cost O(F) in total (plus the sparse factorizations, which are near-linear for these
+/// planar systems). ARAP factors its Laplacian once per chart; an iteration is O(chart) plus one
+/// pair of triangular solves.
+
+#include "diskify/parameterize.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "detail/regions.hpp"
+#include "diskify/error.hpp"
+#include "methods.hpp"
+
+namespace diskify {
+
+using detail::FacesByRegion;
+using detail::group_faces_by_region;
+using param::ArapStats;
+using param::Chart;
+using param::kDegenerateRelArea;
+using param::not_a_disk;
+using param::place_boundary;
+using param::signed_area;
+using param::solve_fixed_boundary;
+using param::Weights;
+using param::Workspace;
+
+// ------------------------------------------------------------------------------------------------
+// Names
+
+const char* to_string(ParamMethod method) {
+  switch (method) {
+    case ParamMethod::tutte:
+      return "tutte";
+    case ParamMethod::mvc:
+      return "mvc";
+    case ParamMethod::harmonic:
+      return "harmonic";
+    case ParamMethod::lscm:
+      return "lscm";
+    case ParamMethod::arap:
+      return "arap";
+  }
+  return "unknown";
+}
+
+ParamMethod parse_param_method(const std::string& name) {
+  for (ParamMethod m : {ParamMethod::tutte, ParamMethod::mvc, ParamMethod::harmonic,
+                        ParamMethod::lscm, ParamMethod::arap})
+    if (name == to_string(m)) return m;
+  throw Error(ErrorCode::invalid_option, "unknown parameterization method '" + name +
+                                             "' (expected tutte, mvc, harmonic, lscm or arap)");
+}
+
+const char* to_string(BoundaryShape shape) {
+  switch (shape) {
+    case BoundaryShape::circle:
+      return "circle";
+    case BoundaryShape::square:
+      return "square";
+    case BoundaryShape::ellipse:
+      return "ellipse";
+    case BoundaryShape::rounded:
+      return "rounded";
+  }
+  return "unknown";
+}
+
+BoundaryShape parse_boundary_shape(const std::string& name) {
+  for (BoundaryShape s : {BoundaryShape::circle, BoundaryShape::square, BoundaryShape::ellipse,
+                          BoundaryShape::rounded})
+    if (name == to_string(s)) return s;
+  throw Error(ErrorCode::invalid_option, "unknown boundary shape '" + name +
+                                             "' (expected rounded, ellipse, circle or square)");
+}
+
+// ------------------------------------------------------------------------------------------------
+// Driver
+
+ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) {
+  using OpenMesh::FaceHandle;
+  using OpenMesh::HalfedgeHandle;
+  using OpenMesh::VertexHandle;
+
+  switch (options.method) {
+    case ParamMethod::tutte:
+    case ParamMethod::mvc:
+    case ParamMethod::harmonic:
+    case ParamMethod::lscm:
+    case ParamMethod::arap:
+      break;
+    default:
+      throw Error(ErrorCode::invalid_option, "unknown parameterization method (value " +
+                                                 std::to_string(static_cast<int>(options.method)) +
+                                                 ")");
+  }
+  if (options.boundary != BoundaryShape::circle && options.boundary != BoundaryShape::square &&
+      options.boundary != BoundaryShape::ellipse && options.boundary != BoundaryShape::rounded)
+    throw Error(ErrorCode::invalid_option, "unknown boundary shape (value " +
+                                               std::to_string(static_cast<int>(options.boundary)) +
+                                               ")");
+  if (options.arap_iterations < 0)
+    throw Error(ErrorCode::invalid_option, "arap_iterations must be >= 0 (got " +
+                                               std::to_string(options.arap_iterations) + ")");
+  if (!(options.arap_tolerance >= 0.0) || !std::isfinite(options.arap_tolerance))
+    throw Error(ErrorCode::invalid_option, "arap_tolerance must be finite and >= 0 (got " +
+                                               std::to_string(options.arap_tolerance) + ")");
+
+  auto region = face_region(mesh);
+  auto uv = halfedge_uv(mesh);
+  const FacesByRegion groups = group_faces_by_region(mesh, region);
+  const int k = groups.regions();
+
+  ParameterizeResult result;
+  result.charts = static_cast<std::size_t>(k);
+  if (k == 0) return result;
+
+  // Scratch of mesh size, stamped with the region id (never cleared).
+  std::vector<int> v_stamp(mesh.n_vertices(), -1);   // vertex belongs to the current region
+  std::vector<int> v_bstamp(mesh.n_vertices(), -1);  // vertex is on the current boundary loop
+  std::vector<int> v_local(mesh.n_vertices(), -1);   // local index (valid when v_stamp == r)
+  std::vector<int> h_stamp(mesh.n_halfedges(), -1);  // boundary halfedge already walked
+  std::vector<int> f_stamp(mesh.n_faces(), -1);      // face reached by the connectivity search
+  // Per-region buffers, reused.
+  std::vector<VertexHandle> region_vertices, boundary;
+  std::vector<HalfedgeHandle> boundary_halfedges;
+  std::vector<int> stack;
+  std::vector<double> areas;
+  std::vector<Vec2> local_uv;
+  Chart chart;
+  Workspace ws;
+  std::string why;
+
+  const std::size_t step_limit = mesh.n_halfedges() + 1;
+  auto in_region = [&](HalfedgeHandle h, int r) {
+    return !mesh.is_boundary(h) && region[mesh.face_handle(h)] == r;
+  };
+  auto count_flips = [&](const std::vector<Vec2>& q) {
+    std::size_t flips = 0;
+    for (const auto& t : chart.triangles)
+      if (signed_area(q[t[0]], q[t[1]], q[t[2]]) < 0.0) ++flips;
+    return flips;
+  };
+  auto fall_back_to_tutte = [&](BoundaryShape shape) {
+    param::tutte(chart, shape, ws, local_uv);
+    ++result.fallbacks;
+    ++result.fallbacks_to_tutte;
+  };
+
+  for (int r = 0; r < k; ++r) {
+    const int* faces = groups.faces.data() + groups.start[r];
+    const int nf = groups.start[r + 1] - groups.start[r];
+
+    // 1. Vertices and boundary halfedges of the region.
+    region_vertices.clear();
+    boundary_halfedges.clear();
+    for (int i = 0; i < nf; ++i) {
+      for (HalfedgeHandle h : mesh.fh_range(FaceHandle(faces[i]))) {
+        const VertexHandle v = mesh.to_vertex_handle(h);
+        if (v_stamp[v.idx()] != r) {
+          v_stamp[v.idx()] = r;
+          region_vertices.push_back(v);
+        }
+        if (!in_region(mesh.opposite_halfedge_handle(h), r)) boundary_halfedges.push_back(h);
+      }
+    }
+    if (boundary_halfedges.empty()) not_a_disk(r, "no boundary: closed surface");
+
+    // 2. Walk the boundary loops. Loop order: vertex i is from_vertex of the i-th halfedge; the
+    // region's faces lie to the left, so increasing angle on the circle is counter-clockwise.
+    boundary.clear();
+    chart.boundary_length.clear();
+    int loops = 0;
+    for (HalfedgeHandle h0 : boundary_halfedges) {
+      if (h_stamp[h0.idx()] == r) continue;
+      ++loops;
+      HalfedgeHandle h = h0;
+      std::size_t steps = 0;
+      do {
+        if (h_stamp[h.idx()] == r || ++steps > step_limit)
+          throw Error(ErrorCode::topology,
+                      "region " + std::to_string(r) +
+                          ": boundary walk does not close (non-manifold mesh?)");
+        h_stamp[h.idx()] = r;
+        const VertexHandle v = mesh.from_vertex_handle(h);
+        if (v_bstamp[v.idx()] == r)
+          not_a_disk(r, "boundary vertex " + std::to_string(v.idx()) + " is visited twice");
+        v_bstamp[v.idx()] = r;
+        if (loops == 1) {
+          v_local[v.idx()] = static_cast<int>(boundary.size());
+          boundary.push_back(v);
+          chart.boundary_length.push_back(mesh.calc_edge_length(h));
+        }
+        // Next boundary halfedge out of to_vertex(h): rotate inside the region around it.
+        HalfedgeHandle next = mesh.next_halfedge_handle(h);
+        while (in_region(mesh.opposite_halfedge_handle(next), r)) {
+          next = mesh.next_halfedge_handle(mesh.opposite_halfedge_handle(next));
+          if (++steps > step_limit)
+            throw Error(ErrorCode::topology,
+                        "region " + std::to_string(r) + ": boundary walk does not close");
+        }
+        h = next;
+      } while (h != h0);
+    }
+    if (loops != 1) not_a_disk(r, std::to_string(loops) + " boundary loops");
+
+    // 3. Edge-connected, Euler characteristic 1.
+    stack.assign(1, faces[0]);
+    f_stamp[faces[0]] = r;
+    int reached = 0;
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      ++reached;
+      for (HalfedgeHandle h : mesh.fh_range(FaceHandle(f))) {
+        const HalfedgeHandle o = mesh.opposite_halfedge_handle(h);
+        if (!in_region(o, r)) continue;
+        const int g = mesh.face_handle(o).idx();
+        if (f_stamp[g] != r) {
+          f_stamp[g] = r;
+          stack.push_back(g);
+        }
+      }
+    }
+    if (reached != nf) not_a_disk(r, "not edge-connected");
+    const long long n_edges = (3LL * nf + static_cast<long long>(boundary_halfedges.size())) / 2;
+    const long long chi = static_cast<long long>(region_vertices.size()) - n_edges + nf;
+    if (chi != 1) not_a_disk(r, "Euler characteristic " + std::to_string(chi));
+
+    // 4. The chart in local numbering: boundary 0..nb-1 in loop order, then interior vertices.
+    chart.region = r;
+    chart.nb = static_cast<int>(boundary.size());
+    chart.points.clear();
+    for (VertexHandle v : boundary) chart.points.push_back(mesh.point(v));
+    for (VertexHandle v : region_vertices) {
+      if (v_bstamp[v.idx()] == r) continue;
+      v_local[v.idx()] = static_cast<int>(chart.points.size());
+      chart.points.push_back(mesh.point(v));
+    }
+    chart.triangles.resize(static_cast<std::size_t>(nf));
+    for (int i = 0; i < nf; ++i) {
+      const HalfedgeHandle h0 = mesh.halfedge_handle(FaceHandle(faces[i]));
+      const HalfedgeHandle h1 = mesh.next_halfedge_handle(h0);
+      const HalfedgeHandle h2 = mesh.next_halfedge_handle(h1);
+      chart.triangles[i] = {v_local[mesh.to_vertex_handle(h0).idx()],
+                            v_local[mesh.to_vertex_handle(h1).idx()],
+                            v_local[mesh.to_vertex_handle(h2).idx()]};
+    }
+    local_uv.assign(chart.points.size(), Vec2(0, 0));
+
+    // 5. The chart's UVs by the requested method; failures fall back (and are counted).
+    switch (options.method) {
+      case ParamMethod::tutte:
+        param::tutte(chart, options.boundary, ws, local_uv);
+        break;
+      case ParamMethod::mvc:
+        place_boundary(chart, options.boundary, ws, local_uv);
+        if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why))
+          fall_back_to_tutte(options.boundary);
+        break;
+      case ParamMethod::harmonic: {
+        place_boundary(chart, options.boundary, ws, local_uv);
+        if (!solve_fixed_boundary(chart, Weights::cotangent, ws, local_uv, why)) {
+          fall_back_to_tutte(options.boundary);
+          break;
+        }
+        const std::size_t flips = count_flips(local_uv);
+        if (flips == 0 || !options.harmonic_fallback) break;
+        result.harmonic_flips_replaced += flips;
+        if (solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why)) {
+          ++result.fallbacks;
+          ++result.fallbacks_to_mvc;
+        } else {
+          fall_back_to_tutte(options.boundary);
+        }
+        break;
+      }
+      case ParamMethod::lscm:
+        if (!param::solve_lscm(chart, ws, local_uv)) fall_back_to_tutte(BoundaryShape::circle);
+        break;
+      case ParamMethod::arap: {
+        // Bijective start: mean value on the circle (Tutte if that fails), scaled to the chart's
+        // 3D area so that the rigid energy compares like with like.
+        // The ellipse start when a fitted boundary is asked for (closer to the chart's shape;
+        // from the rounded start, whose corners ARAP's free boundary does not keep, it ends
+        // with higher angle distortion), else the circle: never the square (its collapsed
+        // triangles could not unfold without a flip).
+        const BoundaryShape start =
+            options.boundary == BoundaryShape::ellipse || options.boundary == BoundaryShape::rounded
+                ? BoundaryShape::ellipse
+                : BoundaryShape::circle;
+        place_boundary(chart, start, ws, local_uv);
+        if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why))
+          param::tutte(chart, start, ws, local_uv);
+        double area3 = 0.0, area_uv = 0.0;
+        for (const auto& t : chart.triangles) {
+          area3 += 0.5 * OpenMesh::cross(chart.points[t[1]] - chart.points[t[0]],
+                                         chart.points[t[2]] - chart.points[t[0]])
+                             .norm();
+          area_uv += signed_area(local_uv[t[0]], local_uv[t[1]], local_uv[t[2]]);
+        }
+        const double scale = std::sqrt(area3 / area_uv);
+        if (area3 > 0.0 && area_uv > 0.0 && std::isfinite(scale))
+          for (Vec2& q : local_uv) q *= scale;
+        ArapStats stats;
+        const bool ok = param::run_arap(chart, options, ws, local_uv, stats);
+        result.arap_iterations += stats.iterations;
+        result.arap_step_halvings += stats.halvings;
+        result.arap_rejected_steps += stats.rejected;
+        if (!ok) fall_back_to_tutte(BoundaryShape::circle);
+        break;
+      }
+    }
+
+    // 6. Write the corners, classify the triangles.
+    areas.resize(static_cast<std::size_t>(nf));
+    double chart_area = 0.0;
+    for (int i = 0; i < nf; ++i) {
+      const HalfedgeHandle h0 = mesh.halfedge_handle(FaceHandle(faces[i]));
+      const HalfedgeHandle h1 = mesh.next_halfedge_handle(h0);
+      const HalfedgeHandle h2 = mesh.next_halfedge_handle(h1);
+      const std::array<int, 3>& t = chart.triangles[i];
+      const Vec2 a = local_uv[t[0]], b = local_uv[t[1]], c = local_uv[t[2]];
+      uv[h0] = a;
+      uv[h1] = b;
+      uv[h2] = c;
+      areas[i] = signed_area(a, b, c);
+      chart_area += std::abs(areas[i]);
+    }
+    const double threshold = kDegenerateRelArea * chart_area;
+    for (int i = 0; i < nf; ++i) {
+      if (areas[i] < 0.0) ++result.flipped_triangles;
+      if (std::abs(areas[i]) <= threshold) ++result.degenerate_triangles;
+    }
+  }
+  return result;
+}
+
+ParameterizeResult parameterize_tutte(Mesh& mesh, const ParameterizeOptions& options) {
+  ParameterizeOptions tutte_options = options;
+  tutte_options.method = ParamMethod::tutte;
+  return parameterize(mesh, tutte_options);
+}
+}  // namespace diskify
