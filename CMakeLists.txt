@@ -38,7 +38,12 @@ add_library(diskify STATIC
   lib/voronoi.cpp
   lib/refine.cpp
   lib/merge.cpp
-  lib/parameterize.cpp
+  lib/parameterize/parameterize.cpp
+  lib/parameterize/boundary.cpp
+  lib/parameterize/fixed_boundary.cpp
+  lib/parameterize/lscm.cpp
+  lib/parameterize/arap.cpp
+  lib/parameterize/sparse_lu.cpp
   lib/pack.cpp
   lib/segment.cpp
   lib/cut_graph.cpp
@@ -47,6 +52,7 @@ add_library(diskify STATIC
   lib/export.cpp
   lib/render.cpp
   lib/squeeze.cpp
+  lib/atlas.cpp
 )
 add_library(diskify::diskify ALIAS diskify)
 target_include_directories(diskify PUBLIC
