@@ -43,6 +43,7 @@ add_library(diskify STATIC
   lib/parameterize/fixed_boundary.cpp
   lib/parameterize/lscm.cpp
   lib/parameterize/arap.cpp
+  lib/parameterize/slim.cpp
   lib/parameterize/sparse_lu.cpp
   lib/pack.cpp
   lib/segment.cpp
@@ -52,6 +53,9 @@ add_library(diskify STATIC
   lib/export.cpp
   lib/render.cpp
   lib/squeeze.cpp
+  lib/detail/chart_split.cpp
+  lib/overlap.cpp
+  lib/split_charts.cpp
   lib/atlas.cpp
 )
 add_library(diskify::diskify ALIAS diskify)

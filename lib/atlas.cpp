@@ -5,9 +5,11 @@
 
 #include "diskify/atlas.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "diskify/error.hpp"
+#include "diskify/overlap.hpp"
 
 namespace diskify {
 namespace {
@@ -72,18 +74,54 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
     stage("parameterize");
     StageTimer timer(result.seconds, "parameterize");
     result.parameterization = parameterize(mesh, options.parameterize);
-    if (options.split_squeezed) {
-      SqueezeOptions squeeze = options.squeeze;
-      squeeze.seed = options.cut.segment.seed;
-      if (options.pipeline == Pipeline::segment) {
-        result.squeeze = split_squeezed_charts(mesh, options.parameterize, squeeze);
-        if (result.squeeze.rounds > 0) result.segmentation.regions = result.squeeze.charts;
-      } else {
+    double optimize = result.parameterization.optimize_seconds;
+    if (options.pipeline == Pipeline::segment) {
+      SplitChartsOptions split = options.split;
+      split.seed = options.cut.segment.seed;
+      split.split_squeezed = options.split_squeezed;
+      split.squeeze_ratio = options.squeeze.ratio;
+      split.squeeze_fraction = options.squeeze.fraction;
+      result.split = split_charts(mesh, options.parameterize, split);
+      result.segmentation.regions = result.split.charts;
+      // The counts of every unwrap; the flips and degenerate triangles of the final UVs.
+      accumulate(result.parameterization, result.split.parameterization);
+      result.parameterization.charts = result.split.charts;
+      result.parameterization.flipped_triangles = result.split.parameterization.flipped_triangles;
+      result.parameterization.degenerate_triangles =
+          result.split.parameterization.degenerate_triangles;
+      optimize = result.parameterization.optimize_seconds;
+    } else {
+      if (options.split_squeezed) {
+        SqueezeOptions squeeze = options.squeeze;
+        squeeze.seed = options.cut.segment.seed;
         result.squeeze = slit_squeezed_disks(mesh, options.parameterize, squeeze);
+        if (result.squeeze.rounds > 0) {
+          optimize += result.squeeze.parameterization.optimize_seconds;
+          result.parameterization = result.squeeze.parameterization;
+        }
       }
-      if (result.squeeze.rounds > 0) result.parameterization = result.squeeze.parameterization;
+      // One disk per component cannot be split: a disk whose map overlaps itself is unwrapped
+      // again without overlap.
+      std::vector<int> overlapping;
+      for (const ChartOverlap& o : find_chart_overlaps(mesh)) overlapping.push_back(o.region);
+      if (!overlapping.empty()) {
+        ParameterizeResult redo;
+        result.overlap_fixes =
+            unwrap_without_overlap(mesh, options.parameterize, overlapping, redo);
+        optimize += redo.optimize_seconds;
+        result.parameterization.slim_guarded += redo.slim_guarded;
+        result.parameterization.slim_iterations += redo.slim_iterations;
+        result.parameterization.slim_factorizations += redo.slim_factorizations;
+        count_uv_triangles(mesh, result.parameterization);  // the final UVs' counts
+      }
     }
+    result.parameterization.optimize_seconds = optimize;
   }
+  // The optimization is its own stage: "parameterize" keeps the start maps, the splits and the
+  // checks.
+  result.seconds.back().second =
+      std::max(0.0, result.seconds.back().second - result.parameterization.optimize_seconds);
+  result.seconds.emplace_back("optimize", result.parameterization.optimize_seconds);
   {
     stage("pack");
     StageTimer timer(result.seconds, "pack");

@@ -24,7 +24,7 @@ FpsVoronoi::FpsVoronoi(const DualGraph& dual)
       mark_(boost::num_vertices(dual.graph), 0) {}
 
 VoronoiResult FpsVoronoi::partition(const std::vector<int>& faces, int samples, std::uint64_t seed,
-                                    std::vector<int>& cell_of) {
+                                    std::vector<int>& cell_of, int first_face) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   VoronoiResult result;
   cell_of.assign(faces.size(), -1);
@@ -52,7 +52,10 @@ VoronoiResult FpsVoronoi::partition(const std::vector<int>& faces, int samples, 
   for (int s = 0;; ++s) {
     int pick = -1;
     if (s == 0) {
-      pick = faces[rng.below(faces.size())];
+      pick = first_face >= 0 && static_cast<std::size_t>(first_face) < mark_.size() &&
+                     mark_[first_face] == e
+                 ? first_face
+                 : faces[rng.below(faces.size())];
     } else {
       while (unreached_cursor < faces.size() && dist_[faces[unreached_cursor]] < inf)
         ++unreached_cursor;

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <unordered_map>
@@ -23,7 +24,7 @@ namespace fs = std::filesystem;
 
 const char* const kStages[] = {"read",         "repair",      "dual_graph", "voronoi", "refine",
                                "merge",        "cut_prepare", "cut_graph",  "cut",     "validate",
-                               "parameterize", "pack",        "write"};
+                               "parameterize", "optimize",    "pack",       "write"};
 
 /// 1-to-4 midpoint subdivision of a soup (polygons fan-triangulated first): 4x the faces, same
 /// shape and topology. Used to make large meshes from the shared ones for scaling runs.
@@ -78,6 +79,9 @@ int main(int argc, char** argv) {
   double threshold = -1.0, small_chart = diskify::SegmentOptions{}.small_chart;
   std::vector<int> levels{0};
   bool no_uv = false, no_merge = false, keep_squeezed = false;
+  std::string max_distortion = "auto";
+  int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
+  double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
   std::uint64_t seed = 0;
   app.add_option("INPUTS", inputs, "mesh files and/or folders (every .obj .off .ply .stl inside)")
       ->required();
@@ -94,7 +98,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   std::string param = "tutte", pack = "horizon", boundary = "rounded";
   app.add_option("--param", param, "unwrapping: tutte, mvc, harmonic, lscm or arap")
-      ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap"}))
+      ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap", "slim"}))
       ->capture_default_str();
   app.add_option("--boundary", boundary,
                  "fixed boundary of tutte/mvc/harmonic: rounded, ellipse, circle or square")
@@ -125,6 +129,14 @@ int main(int argc, char** argv) {
   app.add_flag("--no-merge", no_merge, "skip merging");
   app.add_flag("--keep-squeezed", keep_squeezed,
                "do not split (segment) or slit (cut) the charts the map squeezes");
+  app.add_option("--max-distortion", max_distortion,
+                 "segment pipeline: distortion bound of the chart split (a number, none, or auto: "
+                 "as diskify-segment, per method)")
+      ->capture_default_str();
+  app.add_option("--slim-iterations", slim_iterations, "slim: iterations per chart at most")
+      ->capture_default_str();
+  app.add_option("--slim-tolerance", slim_tolerance, "slim: relative energy decrease to stop at")
+      ->capture_default_str();
   app.add_option("--seed", seed, "random seed")->capture_default_str();
   app.add_option("--csv", csv_path, "write the CSV here instead of stdout");
   std::vector<std::string> presets, methods;
@@ -140,7 +152,7 @@ int main(int argc, char** argv) {
                              "cut-geodesic", "cut-angle"}));
   app.add_option("--methods", methods, "parameterization methods to run each preset with")
       ->delimiter(',')
-      ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap"}));
+      ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap", "slim"}));
   app.add_option(
       "--table", table_path,
       "write a Markdown table in the layout of the paper's Tables 1 and 2 (rows: method x "
@@ -158,6 +170,10 @@ int main(int argc, char** argv) {
     base_atlas.parameterize.boundary = diskify::parse_boundary_shape(boundary);
     base_atlas.pack.method = diskify::parse_pack_method(pack);
     base_atlas.split_squeezed = !keep_squeezed;
+    base_atlas.parameterize.slim_iterations = slim_iterations;
+    base_atlas.parameterize.slim_tolerance = slim_tolerance;
+    base_atlas.split.max_distortion =
+        tools::parse_max_distortion(max_distortion, base_atlas.parameterize.method);
     diskify::CutOptions base;
     base.graph.weight = diskify::parse_boundary_weight(weight);
     const tools::Pipeline base_mode =
@@ -195,15 +211,16 @@ int main(int argc, char** argv) {
       for (const auto& me : methods) {
         Config c{pr.empty() ? "custom" : pr, me, base_mode, base, base_atlas};
         c.atlas.parameterize.method = diskify::parse_param_method(me);
-        if (pr == "voronoi") {  // the baselines stay the paper's: no squeezed-chart splits
+        c.atlas.split.max_distortion =
+            tools::parse_max_distortion(max_distortion, c.atlas.parameterize.method);
+        if (pr == "voronoi" || pr == "voronoi-iter") {
+          // The baselines stay the paper's: no squeezed, distorted or overlapping chart splits.
           c.mode = tools::Pipeline::segment;
-          c.options.segment.refine = false;
+          c.options.segment.refine = pr == "voronoi-iter";
           c.options.segment.merge = false;
           c.atlas.split_squeezed = false;
-        } else if (pr == "voronoi-iter") {
-          c.mode = tools::Pipeline::segment;
-          c.options.segment.merge = false;
-          c.atlas.split_squeezed = false;
+          c.atlas.split.split_overlaps = false;
+          c.atlas.split.max_distortion = std::numeric_limits<double>::infinity();
         } else if (pr == "disks-geodesic" || pr == "disks-angle") {
           c.mode = tools::Pipeline::segment;
           c.options.segment.metric =

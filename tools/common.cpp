@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "diskify/error.hpp"
@@ -78,6 +79,21 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
                "keep charts whose map squeezes part of them to almost no UV area (by default "
                "diskify-segment splits them, diskify-cut cuts a slit into them, and both "
                "unwrap again)");
+  app.add_option("--max-distortion", a.max_distortion,
+                 "diskify-segment: split a chart whose distortion (symmetric Dirichlet energy per "
+                 "unit area at its best scale, minus 4; 0 = isometric) exceeds D, and unwrap "
+                 "the pieces again; a number >= 0, none, or auto (" +
+                     std::to_string(kDefaultMaxDistortion).substr(0, 4) +
+                     " for slim, none for the other methods)")
+      ->capture_default_str();
+  app.add_option("--slim-iterations", a.slim_iterations,
+                 "slim: at most this many iterations per chart")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  app.add_option("--slim-tolerance", a.slim_tolerance,
+                 "slim: stop when an iteration lowers the energy by less than this fraction")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")
       ->capture_default_str();
   app.add_flag("-q,--quiet", a.quiet, "print nothing but errors");
@@ -85,7 +101,7 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
   app.add_option("--param", a.param,
                  "unwrapping per disk: tutte, mvc (mean value), harmonic (cotangent; a chart it "
                  "flips is redone with mvc), lscm (free boundary), arap (from mvc, flip-safe)")
-      ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap"}))
+      ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap", "slim"}))
       ->capture_default_str();
   app.add_option("--boundary", a.boundary,
                  "fixed boundary of tutte/mvc/harmonic: rounded (a rounded rectangle fitted to "
@@ -128,9 +144,34 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
                "also score the result with diskify-eval's metrics (report field \"metrics\")");
 }
 
+double default_max_distortion(diskify::ParamMethod method) {
+  return method == diskify::ParamMethod::slim ? kDefaultMaxDistortion
+                                              : std::numeric_limits<double>::infinity();
+}
+
+double parse_max_distortion(const std::string& value, diskify::ParamMethod method) {
+  if (value == "auto") return default_max_distortion(method);
+  if (value == "none") return std::numeric_limits<double>::infinity();
+  std::size_t used = 0;
+  double d = -1.0;
+  try {
+    d = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size() || !(d >= 0.0) || !std::isfinite(d))
+    throw diskify::Error(
+        diskify::ErrorCode::invalid_option,
+        "--max-distortion: expected a number >= 0, 'none' or 'auto', got '" + value + "'");
+  return d;
+}
+
 AtlasOptions atlas_options(const CommonArgs& a) {
   AtlasOptions o;
   o.parameterize.method = diskify::parse_param_method(a.param);
+  o.parameterize.slim_iterations = a.slim_iterations;
+  o.parameterize.slim_tolerance = a.slim_tolerance;
+  o.split.max_distortion = parse_max_distortion(a.max_distortion, o.parameterize.method);
   o.parameterize.boundary = diskify::parse_boundary_shape(a.boundary);
   o.split_squeezed = !a.keep_squeezed;
   o.pack.method = diskify::parse_pack_method(a.pack);
@@ -197,7 +238,30 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
                            {"degenerate_triangles", p.degenerate_triangles},
                            {"fallbacks", p.fallbacks},
                            {"fallbacks_to_mvc", p.fallbacks_to_mvc},
-                           {"fallbacks_to_tutte", p.fallbacks_to_tutte}};
+                           {"fallbacks_to_tutte", p.fallbacks_to_tutte},
+                           {"overlap_fixes", run.overlap_fixes}};
+  if (p.slim_iterations > 0 || p.slim_skipped > 0)
+    j["parameterization"]["slim"] = {
+        {"iterations", p.slim_iterations},         {"halvings", p.slim_halvings},
+        {"factorizations", p.slim_factorizations}, {"skipped", p.slim_skipped},
+        {"energy_start", p.slim_energy_start},     {"energy_end", p.slim_energy_end}};
+  const auto& sp = run.split;
+  auto finite = [](double x) -> nlohmann::json {
+    if (std::isinf(x)) return "inf";
+    return x;
+  };
+  j["split"] = {{"max_distortion", finite(parse_max_distortion(
+                                       a.max_distortion, diskify::parse_param_method(a.param)))},
+                {"rounds", sp.rounds},
+                {"distortion_splits", sp.distortion_splits},
+                {"overlap_splits", sp.overlap_splits},
+                {"squeeze_splits", sp.squeeze_splits},
+                {"remaining_distorted", sp.remaining_distorted},
+                {"remaining_overlaps", sp.remaining_overlaps},
+                {"remaining_squeezed", sp.remaining_squeezed},
+                {"overlap_fallbacks", sp.overlap_fallbacks},
+                {"max_chart_distortion", finite(sp.max_chart_distortion)},
+                {"mean_chart_distortion", finite(sp.mean_chart_distortion)}};
   j["squeeze"] = {{"squeezed_charts", run.squeeze.squeezed_charts},
                   {"rounds", run.squeeze.rounds},
                   {"splits", run.squeeze.splits},

@@ -80,12 +80,24 @@ struct CommonArgs {
   std::string render, checker;  ///< 3D pictures: by region, with a checker texture
   int picture_size = diskify::LayoutOptions{}.size;  ///< side of every picture
   double azimuth = diskify::RenderOptions{}.azimuth, elevation = diskify::RenderOptions{}.elevation;
-  bool metrics = false;        ///< add diskify-eval's metrics to the report
-  bool keep_squeezed = false;  ///< do not split (segment) or slit (cut) squeezed charts
+  bool metrics = false;                 ///< add diskify-eval's metrics to the report
+  bool keep_squeezed = false;           ///< do not split (segment) or slit (cut) squeezed charts
+  std::string max_distortion = "auto";  ///< a number >= 0, "none", or "auto" (per method)
+  int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
+  double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
 };
 
 /// Declares the shared options on `app`; `default_output` describes the -o default.
 void add_common_options(CLI::App& app, CommonArgs& args, const std::string& default_output);
+
+/// The default distortion bound of diskify-segment for a method: kDefaultMaxDistortion for
+/// slim, none (+inf) for the other methods (their maps are not optimized, so a bound would
+/// only multiply charts).
+double default_max_distortion(diskify::ParamMethod method);
+inline constexpr double kDefaultMaxDistortion = 1.0;
+
+/// Parses --max-distortion: a number >= 0, "none" (+inf) or "auto" (default_max_distortion).
+double parse_max_distortion(const std::string& value, diskify::ParamMethod method);
 
 /// The unwrapping and packing options the shared arguments ask for.
 AtlasOptions atlas_options(const CommonArgs& args);

@@ -164,6 +164,7 @@ const std::vector<PlotStage>& known_plot_stages() {
       {"cut", "cut (cut graph + cut)", {"cut_graph", "cut"}},
       {"validate", "validation", {"validate"}},
       {"parameterize", "unwrapping (parameterize)", {"parameterize"}},
+      {"optimize", "optimization (slim)", {"optimize"}},
       {"pack", "packing", {"pack"}},
       {"read", "read", {"read"}},
       {"write", "write", {"write"}},
@@ -231,7 +232,12 @@ PlotData collect_plot_data(const std::vector<CsvTable>& tables, const PlotDataOp
   if (stages.empty()) {
     std::string names = "preprocessing,voronoi,refine,merge,";
     if (data.cut_pipeline || options.pipeline == PlotPipeline::cut) names += "cut,";
-    stages = parse_plot_stages(names + "parameterize,pack,io,total");
+    names += "parameterize,";
+    // CSVs written before the optimization stage existed have no "optimize" column.
+    bool optimize = true;
+    for (const CsvTable& t : tables) optimize = optimize && t.column("optimize") >= 0;
+    if (optimize) names += "optimize,";
+    stages = parse_plot_stages(names + "pack,io,total");
   }
   for (const CsvTable& t : tables)
     for (const PlotStage& s : stages)

@@ -19,6 +19,7 @@
 #include "diskify/parameterize.hpp"
 #include "diskify/repair.hpp"
 #include "diskify/segment.hpp"
+#include "diskify/split_charts.hpp"
 #include "diskify/squeeze.hpp"
 
 namespace diskify {
@@ -44,6 +45,9 @@ struct AtlasOptions {
   /// (squeeze.hpp). Timed within "parameterize".
   bool split_squeezed = true;
   SqueezeOptions squeeze;  ///< its seed is replaced by cut.segment.seed
+  /// Pipeline::segment: the distortion bound and the overlap test of split_charts (its seed is
+  /// replaced by cut.segment.seed, its squeeze test by split_squeezed and squeeze).
+  SplitChartsOptions split;
   PackOptions pack;
   bool unwrap = true;  ///< false: stop after the segmentation or the cut (no UVs, no packing)
   /// Called when a stage starts, with its name ("repair", "voronoi", ..., "pack"); may be empty.
@@ -55,7 +59,10 @@ struct AtlasResult {
   SegmentResult segmentation;  ///< also set for Pipeline::cut (the segmentation the cut used)
   CutResult cut;               ///< Pipeline::cut only
   ParameterizeResult parameterization;  ///< of the final UVs
-  SqueezeResult squeeze;                ///< with split_squeezed
+  SqueezeResult squeeze;                ///< Pipeline::cut with split_squeezed
+  SplitChartsResult split;              ///< Pipeline::segment
+  /// Pipeline::cut: disks whose map overlapped itself, unwrapped again without overlap.
+  std::size_t overlap_fixes = 0;
   PackResult packing;
   /// Why the grid packing was used instead of the requested packer (the charts could not fit at
   /// the requested padding and resolution), or empty.

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "diskify/mesh.hpp"
 
@@ -15,7 +16,9 @@ enum class ParamMethod {
   mvc,       ///< Floater's mean-value weights, fixed convex boundary: bijective
   harmonic,  ///< cotangent weights, fixed boundary: can flip on obtuse meshes
   lscm,      ///< least-squares conformal maps, free boundary, two pinned vertices: can flip
-  arap       ///< as-rigid-as-possible (local/global) from an MVC start; steps never add flips
+  arap,      ///< as-rigid-as-possible (local/global) from an MVC start; steps never add flips
+  slim       ///< symmetric Dirichlet minimization (SLIM), free boundary, from an MVC start; no
+             ///< step ever flips a triangle
 };
 
 enum class BoundaryShape {
@@ -33,7 +36,7 @@ enum class BoundaryShape {
             ///< for slightly higher distortion (BENCHMARKS.md)
 };
 
-/// "tutte", "mvc", "harmonic", "lscm", "arap".
+/// "tutte", "mvc", "harmonic", "lscm", "arap", "slim".
 const char* to_string(ParamMethod method);
 /// Inverse of to_string(ParamMethod); throws diskify::Error(invalid_option) naming the value.
 ParamMethod parse_param_method(const std::string& name);
@@ -50,6 +53,16 @@ struct ParameterizeOptions {
   double arap_tolerance = 0.0;    ///< stop once the relative ARAP energy decrease of an iteration
                                   ///< is below this (>= 0); 0 = always run arap_iterations
   bool harmonic_fallback = true;  ///< harmonic: redo a chart that has flipped triangles with mvc
+  int slim_iterations = 20;       ///< slim: maximum iterations per chart (>= 0)
+  double slim_tolerance = 1e-3;   ///< slim: stop once an iteration lowers the energy by less than
+                                  ///< this fraction of it (>= 0)
+  int slim_refresh = 1;           ///< slim: refactor SLIM's proxy every this many iterations (>= 1)
+  int slim_memory = 0;            ///< slim: L-BFGS pairs that correct a stale proxy (>= 0)
+  /// slim: reject every line-search step that would make the chart's boundary fold at a vertex
+  /// or cross itself, so the map stays a bijection (its start is one). Costs distortion where
+  /// the unguarded optimum overlaps; split_charts and the cut pipeline use it only for charts
+  /// whose unguarded map overlaps (overlap.hpp).
+  bool slim_guard = false;
 };
 
 struct ParameterizeResult {
@@ -67,7 +80,24 @@ struct ParameterizeResult {
   /// Times an ARAP global step was halved because it made a positive triangle non-positive.
   std::size_t arap_step_halvings = 0;
   std::size_t arap_rejected_steps = 0;  ///< ARAP steps abandoned after 10 halvings (chart stops)
+  std::size_t slim_iterations = 0;      ///< SLIM iterations run, over all charts
+  std::size_t slim_halvings = 0;        ///< SLIM line-search halvings, over all charts
+  std::size_t slim_factorizations = 0;  ///< SLIM proxy factorizations, over all charts
+  std::size_t slim_guarded = 0;         ///< SLIM charts optimized again with overlap-free steps
+  std::size_t slim_skipped = 0;  ///< charts whose start had a non-positive triangle (not optimized)
+  /// SLIM: symmetric Dirichlet energy per unit 3D area (>= 4, 4 = isometric), area-weighted mean
+  /// over the charts, of the scaled start and of the result.
+  double slim_energy_start = 0.0, slim_energy_end = 0.0;
+  double optimize_seconds = 0.0;  ///< wall seconds spent optimizing (slim), within parameterize()
 };
+
+/// Recounts result.flipped_triangles and result.degenerate_triangles over every chart's current
+/// UVs (halfedge_uv), as parameterize() counts them.
+void count_uv_triangles(Mesh& mesh, ParameterizeResult& result);
+
+/// Adds the counts of `more` (a later parameterize_regions call) to `total`: charts, flipped and
+/// degenerate triangles, fallbacks, iterations, seconds; the energies are left as they are.
+void accumulate(ParameterizeResult& total, const ParameterizeResult& more);
 
 /// Parameterizes every region of face_region(mesh) on its own with options.method and writes
 /// chart-local UVs into halfedge_uv(mesh) for every corner (all corners of a vertex inside one
@@ -105,6 +135,13 @@ struct ParameterizeResult {
 /// else options.boundary) and is counted in fallbacks. If Tutte itself fails (non-finite input
 /// coordinates) throws diskify::Error(solver).
 ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options = {});
+
+/// parameterize() on the listed regions only (ids of face_region(mesh), each at most once): the
+/// corners of every other region keep their UVs, and the counts describe the listed charts
+/// (charts = regions.size()). For loops that split a few charts and unwrap only those again.
+/// Throws Error(invalid_option) for an id outside 0..k-1.
+ParameterizeResult parameterize_regions(Mesh& mesh, const ParameterizeOptions& options,
+                                        const std::vector<int>& regions);
 
 /// Tutte's embedding (uniform weights) of every region of face_region(mesh): the region's
 /// boundary loop goes onto the unit circle by arc length (zero-length boundary edges get a

@@ -46,8 +46,9 @@ class FpsVoronoi {
   /// components) are infinitely far, so each component gets a sample before any extra one, and
   /// sampling goes on past `samples` until every face is reached. With |faces| <= samples every
   /// face becomes its own cell. Writes the cell (0..cells-1) of faces[i] into cell_of[i].
+  /// If `first_face` is one of `faces`, it is the first sample instead of a random one.
   VoronoiResult partition(const std::vector<int>& faces, int samples, std::uint64_t seed,
-                          std::vector<int>& cell_of);
+                          std::vector<int>& cell_of, int first_face = -1);
 
  private:
   const DualGraph& dual_;

@@ -17,6 +17,21 @@
 
 namespace diskify::param {
 
+/// SLIM's buffers (slim.cpp).
+struct SlimWorkspace {
+  std::vector<double> area;                   ///< 3D area per triangle (0: no energy)
+  std::vector<std::array<double, 3>> gx, gy;  ///< gradient operator per triangle
+  Triplets pattern;                           ///< the proxy's pattern, zero-valued
+  SparseMatrix system;                        ///< 2n x 2n proxy, lower triangle
+  std::vector<std::array<int, 18>> tri_pos;   ///< per triangle and corner pair p >= q: value
+                                              ///< positions of (2p, 2q), (2p or 2p+1, 2q+1)
+  std::vector<int> diagonal_pos;              ///< value position of each diagonal entry
+  Eigen::SimplicialLDLT<SparseMatrix> ldlt;
+  Eigen::VectorXd x, g, d, trial;                     ///< point, gradient, direction, trial point
+  std::vector<Eigen::VectorXd> history_s, history_y;  ///< L-BFGS pairs (ring buffer)
+  std::vector<double> history_rho;
+};
+
 /// Buffers and solvers reused from chart to chart.
 struct Workspace {
   Triplets triplets;
@@ -38,6 +53,7 @@ struct Workspace {
   int adjacency_chart = -1;
   std::vector<double> distance;
   std::vector<int> predecessor, sources;
+  SlimWorkspace slim;
 };
 
 // boundary.cpp
@@ -76,5 +92,21 @@ struct ArapStats {
 /// ARAP local/global refinement of the bijective start in uv, flip-safe; false if a solve fails.
 bool run_arap(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
               std::vector<Vec2>& uv, ArapStats& stats);
+
+// slim.cpp
+
+struct SlimStats {
+  std::size_t iterations = 0, halvings = 0, factorizations = 0;
+  std::size_t skipped = 0;    ///< charts whose start had a non-positive triangle (kept as is)
+  std::size_t guarded = 0;    ///< charts optimized again with overlap-free steps
+  double energy_start = 0.0;  ///< energy of the scaled starts, summed over optimized charts
+  double energy_end = 0.0;    ///< the same at the end
+  double area = 0.0;          ///< 3D area of the optimized charts
+};
+
+/// Symmetric Dirichlet minimization (SLIM) from the bijective start in uv (scaled to the chart's
+/// 3D area first); never makes a triangle non-positive. False if a factorization fails.
+bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
+              std::vector<Vec2>& uv, SlimStats& stats);
 
 }  // namespace diskify::param

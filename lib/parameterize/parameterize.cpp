@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -52,16 +53,19 @@ const char* to_string(ParamMethod method) {
       return "lscm";
     case ParamMethod::arap:
       return "arap";
+    case ParamMethod::slim:
+      return "slim";
   }
   return "unknown";
 }
 
 ParamMethod parse_param_method(const std::string& name) {
   for (ParamMethod m : {ParamMethod::tutte, ParamMethod::mvc, ParamMethod::harmonic,
-                        ParamMethod::lscm, ParamMethod::arap})
+                        ParamMethod::lscm, ParamMethod::arap, ParamMethod::slim})
     if (name == to_string(m)) return m;
-  throw Error(ErrorCode::invalid_option, "unknown parameterization method '" + name +
-                                             "' (expected tutte, mvc, harmonic, lscm or arap)");
+  throw Error(ErrorCode::invalid_option,
+              "unknown parameterization method '" + name +
+                  "' (expected tutte, mvc, harmonic, lscm, arap or slim)");
 }
 
 const char* to_string(BoundaryShape shape) {
@@ -89,7 +93,11 @@ BoundaryShape parse_boundary_shape(const std::string& name) {
 // ------------------------------------------------------------------------------------------------
 // Driver
 
-ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) {
+namespace {
+
+/// parameterize() on every region (only == nullptr) or on the listed ones.
+ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& options,
+                                       const std::vector<int>* only) {
   using OpenMesh::FaceHandle;
   using OpenMesh::HalfedgeHandle;
   using OpenMesh::VertexHandle;
@@ -100,6 +108,7 @@ ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) 
     case ParamMethod::harmonic:
     case ParamMethod::lscm:
     case ParamMethod::arap:
+    case ParamMethod::slim:
       break;
     default:
       throw Error(ErrorCode::invalid_option, "unknown parameterization method (value " +
@@ -117,6 +126,18 @@ ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) 
   if (!(options.arap_tolerance >= 0.0) || !std::isfinite(options.arap_tolerance))
     throw Error(ErrorCode::invalid_option, "arap_tolerance must be finite and >= 0 (got " +
                                                std::to_string(options.arap_tolerance) + ")");
+  if (options.slim_refresh < 1)
+    throw Error(ErrorCode::invalid_option,
+                "slim_refresh must be >= 1 (got " + std::to_string(options.slim_refresh) + ")");
+  if (options.slim_memory < 0)
+    throw Error(ErrorCode::invalid_option,
+                "slim_memory must be >= 0 (got " + std::to_string(options.slim_memory) + ")");
+  if (options.slim_iterations < 0)
+    throw Error(ErrorCode::invalid_option, "slim_iterations must be >= 0 (got " +
+                                               std::to_string(options.slim_iterations) + ")");
+  if (!(options.slim_tolerance >= 0.0) || !std::isfinite(options.slim_tolerance))
+    throw Error(ErrorCode::invalid_option, "slim_tolerance must be finite and >= 0 (got " +
+                                               std::to_string(options.slim_tolerance) + ")");
 
   auto region = face_region(mesh);
   auto uv = halfedge_uv(mesh);
@@ -141,6 +162,7 @@ ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) 
   std::vector<Vec2> local_uv;
   Chart chart;
   Workspace ws;
+  param::SlimStats slim_stats;
   std::string why;
 
   const std::size_t step_limit = mesh.n_halfedges() + 1;
@@ -159,7 +181,16 @@ ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) 
     ++result.fallbacks_to_tutte;
   };
 
-  for (int r = 0; r < k; ++r) {
+  const int count = only ? static_cast<int>(only->size()) : k;
+  if (only) {
+    result.charts = only->size();
+    for (int r : *only)
+      if (r < 0 || r >= k)
+        throw Error(ErrorCode::invalid_option, "parameterize_regions: region " + std::to_string(r) +
+                                                   " is not in 0.." + std::to_string(k - 1));
+  }
+  for (int i_chart = 0; i_chart < count; ++i_chart) {
+    const int r = only ? (*only)[i_chart] : i_chart;
     const int* faces = groups.faces.data() + groups.start[r];
     const int nf = groups.start[r + 1] - groups.start[r];
 
@@ -322,6 +353,23 @@ ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) 
         if (!ok) fall_back_to_tutte(BoundaryShape::circle);
         break;
       }
+      case ParamMethod::slim: {
+        // Bijective start: mean value on the ellipse (Tutte if that fails); run_slim scales it.
+        const BoundaryShape start =
+            options.boundary == BoundaryShape::square
+                ? BoundaryShape::circle
+                : (options.boundary == BoundaryShape::rounded ? BoundaryShape::ellipse
+                                                              : options.boundary);
+        place_boundary(chart, start, ws, local_uv);
+        if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why))
+          param::tutte(chart, start, ws, local_uv);
+        const auto begin = std::chrono::steady_clock::now();
+        const bool ok = param::run_slim(chart, options, ws, local_uv, slim_stats);
+        result.optimize_seconds +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+        if (!ok) fall_back_to_tutte(BoundaryShape::circle);
+        break;
+      }
     }
 
     // 6. Write the corners, classify the triangles.
@@ -345,7 +393,73 @@ ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) 
       if (std::abs(areas[i]) <= threshold) ++result.degenerate_triangles;
     }
   }
+  result.slim_iterations = slim_stats.iterations;
+  result.slim_halvings = slim_stats.halvings;
+  result.slim_factorizations = slim_stats.factorizations;
+  result.slim_guarded = slim_stats.guarded;
+  result.slim_skipped = slim_stats.skipped;
+  if (slim_stats.area > 0.0) {
+    result.slim_energy_start = slim_stats.energy_start / slim_stats.area;
+    result.slim_energy_end = slim_stats.energy_end / slim_stats.area;
+  }
   return result;
+}
+
+}  // namespace
+
+ParameterizeResult parameterize(Mesh& mesh, const ParameterizeOptions& options) {
+  return parameterize_charts(mesh, options, nullptr);
+}
+
+void count_uv_triangles(Mesh& mesh, ParameterizeResult& result) {
+  auto region = face_region(mesh);
+  auto uv = halfedge_uv(mesh);
+  const FacesByRegion groups = group_faces_by_region(mesh, region);
+  result.flipped_triangles = 0;
+  result.degenerate_triangles = 0;
+  std::vector<double> areas;
+  for (int r = 0; r < groups.regions(); ++r) {
+    const int* faces = groups.faces.data() + groups.start[r];
+    const int nf = groups.start[r + 1] - groups.start[r];
+    areas.resize(static_cast<std::size_t>(nf));
+    double chart_area = 0.0;
+    for (int i = 0; i < nf; ++i) {
+      const auto h0 = mesh.halfedge_handle(OpenMesh::FaceHandle(faces[i]));
+      const auto h1 = mesh.next_halfedge_handle(h0);
+      const auto h2 = mesh.next_halfedge_handle(h1);
+      areas[i] = signed_area(uv[h0], uv[h1], uv[h2]);
+      chart_area += std::abs(areas[i]);
+    }
+    const double threshold = kDegenerateRelArea * chart_area;
+    for (int i = 0; i < nf; ++i) {
+      if (areas[i] < 0.0) ++result.flipped_triangles;
+      if (std::abs(areas[i]) <= threshold) ++result.degenerate_triangles;
+    }
+  }
+}
+
+void accumulate(ParameterizeResult& total, const ParameterizeResult& r) {
+  total.charts += r.charts;
+  total.flipped_triangles += r.flipped_triangles;
+  total.degenerate_triangles += r.degenerate_triangles;
+  total.fallbacks += r.fallbacks;
+  total.fallbacks_to_mvc += r.fallbacks_to_mvc;
+  total.fallbacks_to_tutte += r.fallbacks_to_tutte;
+  total.harmonic_flips_replaced += r.harmonic_flips_replaced;
+  total.arap_iterations += r.arap_iterations;
+  total.arap_step_halvings += r.arap_step_halvings;
+  total.arap_rejected_steps += r.arap_rejected_steps;
+  total.slim_iterations += r.slim_iterations;
+  total.slim_halvings += r.slim_halvings;
+  total.slim_factorizations += r.slim_factorizations;
+  total.slim_guarded += r.slim_guarded;
+  total.slim_skipped += r.slim_skipped;
+  total.optimize_seconds += r.optimize_seconds;
+}
+
+ParameterizeResult parameterize_regions(Mesh& mesh, const ParameterizeOptions& options,
+                                        const std::vector<int>& regions) {
+  return parameterize_charts(mesh, options, &regions);
 }
 
 ParameterizeResult parameterize_tutte(Mesh& mesh, const ParameterizeOptions& options) {

@@ -1,0 +1,79 @@
+#pragma once
+/// \file split_charts.hpp
+/// Distortion-bounded and overlap-free charts (segment pipeline). After unwrapping, a chart is
+/// split in two disks when its map distorts more than a bound, overlaps itself, or squeezes
+/// part of it to almost no UV area; only the new charts are unwrapped again, for a few rounds.
+///
+/// Distortion of a chart: its symmetric Dirichlet energy at the best uniform scale, per unit 3D
+/// area, minus 4 (the value of an isometry): with a = sum_T A_T |J_T|^2 and
+/// b = sum_T A_T |J_T^-1|^2, distortion = 2 sqrt(a b) / A - 4 >= 0, 0 only for an isometry up to
+/// scale. A chart with a flipped or collapsed triangle has infinite distortion.
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "diskify/mesh.hpp"
+#include "diskify/parameterize.hpp"
+
+namespace diskify {
+
+struct SplitChartsOptions {
+  /// Split a chart whose distortion exceeds this (>= 0; +inf: no bound).
+  double max_distortion = std::numeric_limits<double>::infinity();
+  bool split_overlaps = true;  ///< split a chart whose map overlaps itself (overlap.hpp)
+  /// Split a chart whose squeezed triangles (UV share < squeeze_ratio x 3D share) hold more than
+  /// squeeze_fraction of its 3D area (what fixed-boundary maps do to long protrusions).
+  bool split_squeezed = true;
+  double squeeze_ratio = 1e-8;
+  double squeeze_fraction = 0.001;
+  int max_rounds = 6;      ///< split / unwrap rounds at most (>= 0; 0 = only measure)
+  std::uint64_t seed = 0;  ///< seeds the fallback splits
+};
+
+struct SplitChartsResult {
+  std::size_t rounds = 0;             ///< rounds that split something
+  std::size_t distortion_splits = 0;  ///< charts split for their distortion
+  std::size_t overlap_splits = 0;     ///< charts split because they overlapped
+  std::size_t squeeze_splits = 0;     ///< charts split because they were squeezed
+  std::size_t charts = 0;             ///< charts at the end
+  /// Charts still over the bound, overlapping or squeezed after max_rounds (or unsplittable:
+  /// a single triangle).
+  std::size_t remaining_distorted = 0, remaining_overlaps = 0, remaining_squeezed = 0;
+  /// Overlapping charts that could not be split away, unwrapped again without overlap
+  /// (unwrap_without_overlap), so that no chart overlaps at the end.
+  std::size_t overlap_fallbacks = 0;
+  double max_chart_distortion = 0.0;   ///< over the final charts
+  double mean_chart_distortion = 0.0;  ///< area-weighted, over the final charts
+  /// Totals over every unwrap the rounds made (its charts count the charts unwrapped again).
+  ParameterizeResult parameterization;
+};
+
+/// Unwraps the listed charts again so that none overlaps itself: with slim, optimized with
+/// slim_guard (every step keeps the boundary simple; its start is a bijection), and a chart that
+/// still overlaps (a start whose boundary points coincide) gets the bijective start alone; with
+/// another method, the bijective start (mvc for arap, tutte otherwise, on a convex boundary).
+/// Adds the unwraps' counts to `total`; returns regions.size().
+std::size_t unwrap_without_overlap(Mesh& mesh, const ParameterizeOptions& param,
+                                   const std::vector<int>& regions, ParameterizeResult& total);
+
+/// Per chart of face_region(mesh) (ids 0..k-1), its distortion (see above) from halfedge_uv.
+std::vector<double> chart_distortions(Mesh& mesh);
+
+/// For a mesh whose regions (face_region, ids 0..k-1, every region a disk) were unwrapped with
+/// `param`: repeats, up to options.max_rounds, (1) flag the charts over the distortion bound,
+/// overlapping or squeezed (each with a seed face: the most distorted face, a face at the
+/// overlap, the most squeezed face), (2) split each flagged chart in two: its boundary loop is
+/// cut into two arcs of equal length at the boundary point nearest the seed and at the opposite
+/// point, every face goes to the nearer arc (a farthest-point Voronoi split if that leaves a side
+/// empty), and pieces that are not disks are refined into disks (Algorithm 1); the first piece
+/// keeps the chart's id, the others get new ids k, k+1, ...; (3) unwrap only the new charts
+/// (parameterize_regions). Charts that still overlap at the end are unwrapped again by
+/// unwrap_without_overlap. Every region
+/// is a disk throughout; deterministic for a given seed. Throws Error(invalid_option) for
+/// options out of range.
+SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
+                               const SplitChartsOptions& options = {});
+
+}  // namespace diskify

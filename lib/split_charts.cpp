@@ -1,0 +1,382 @@
+/// \file split_charts.cpp
+/// Distortion-bounded, overlap-free charts: flag, split, unwrap the new charts again (see
+/// split_charts.hpp).
+
+#include "diskify/split_charts.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "detail/chart_split.hpp"
+#include "detail/regions.hpp"
+#include "diskify/dual_graph.hpp"
+#include "diskify/error.hpp"
+#include "diskify/overlap.hpp"
+#include "diskify/topology.hpp"
+#include "diskify/voronoi.hpp"
+
+namespace diskify {
+namespace {
+
+using OpenMesh::FaceHandle;
+using OpenMesh::HalfedgeHandle;
+
+/// What one pass over a chart's faces measures.
+struct ChartMeasure {
+  double area3 = 0.0, area_uv = 0.0;
+  double a = 0.0, b = 0.0;  ///< sum A |J|^2, sum A |J^-1|^2 (faces with 3D area)
+  bool collapsed = false;   ///< a face with 3D area has UV area <= 0
+  double squeezed_area = 0.0;
+  int worst_face = -1;    ///< the most distorted face (at the chart's best scale)
+  int squeeze_face = -1;  ///< the most squeezed face
+  double distortion() const {
+    if (collapsed) return std::numeric_limits<double>::infinity();
+    if (!(area3 > 0.0) || !(a > 0.0) || !(b > 0.0)) return 0.0;
+    return std::max(0.0, 2.0 * std::sqrt(a * b) / area3 - 4.0);
+  }
+};
+
+/// Per face: 3D area, signed UV area and |J|^2 (UV over 3D), from the first fundamental forms of
+/// the two triangles (no frame needed): |J|^2 = tr(M3^-1 Muv).
+struct FaceTerms {
+  double area3, area_uv, frob;
+};
+
+FaceTerms face_terms(Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, FaceHandle f) {
+  const HalfedgeHandle h0 = mesh.halfedge_handle(f);
+  const HalfedgeHandle h1 = mesh.next_halfedge_handle(h0);
+  const HalfedgeHandle h2 = mesh.next_halfedge_handle(h1);
+  const Vec3 p0 = mesh.point(mesh.to_vertex_handle(h0));
+  const Vec3 e1 = mesh.point(mesh.to_vertex_handle(h1)) - p0;
+  const Vec3 e2 = mesh.point(mesh.to_vertex_handle(h2)) - p0;
+  const Vec2 f1 = uv[h1] - uv[h0], f2 = uv[h2] - uv[h0];
+  FaceTerms t;
+  t.area3 = 0.5 * OpenMesh::cross(e1, e2).norm();
+  t.area_uv = 0.5 * (f1[0] * f2[1] - f1[1] * f2[0]);
+  const double num = e2.sqrnorm() * f1.sqrnorm() - 2.0 * OpenMesh::dot(e1, e2) * (f1 | f2) +
+                     e1.sqrnorm() * f2.sqrnorm();
+  t.frob = t.area3 > 0.0 ? num / (4.0 * t.area3 * t.area3) : 0.0;
+  return t;
+}
+
+/// Faces whose 3D area is below this fraction of the chart's mean face area carry no energy
+/// (their Jacobian is meaningless) and never seed a split.
+constexpr double kTinyFace = 1e-8;
+
+ChartMeasure measure_chart(Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, const int* faces, int nf,
+                           const SplitChartsOptions& options, std::vector<FaceTerms>& terms) {
+  ChartMeasure m;
+  terms.resize(static_cast<std::size_t>(nf));
+  for (int i = 0; i < nf; ++i) {
+    terms[i] = face_terms(mesh, uv, FaceHandle(faces[i]));
+    m.area3 += terms[i].area3;
+    m.area_uv += std::abs(terms[i].area_uv);
+  }
+  const double tiny = kTinyFace * m.area3 / nf;
+  for (int i = 0; i < nf; ++i) {
+    const FaceTerms& t = terms[i];
+    if (!(t.area3 > tiny)) continue;
+    if (!(t.area_uv > 0.0)) {
+      m.collapsed = true;
+      continue;
+    }
+    const double det = t.area_uv / t.area3;
+    m.a += t.area3 * t.frob;
+    m.b += t.area3 * t.frob / (det * det);
+  }
+  // The best uniform scale s (s^4 = b / a) and each face's energy excess there.
+  const double s2 = m.a > 0.0 && m.b > 0.0 ? std::sqrt(m.b / m.a) : 1.0;
+  double worst = -1.0, tightest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < nf; ++i) {
+    const FaceTerms& t = terms[i];
+    if (!(t.area3 > tiny)) continue;
+    double excess = std::numeric_limits<double>::infinity();
+    if (t.area_uv > 0.0) {
+      const double det = t.area_uv / t.area3;
+      excess = s2 * t.frob + t.frob / (s2 * det * det) - 4.0;
+    }
+    if (excess > worst) {
+      worst = excess;
+      m.worst_face = faces[i];
+    }
+    if (m.area_uv > 0.0) {
+      // Share of UV area over share of 3D area, without dividing by a tiny share.
+      const double lhs = std::abs(t.area_uv) * m.area3, rhs = t.area3 * m.area_uv;
+      if (lhs < options.squeeze_ratio * rhs) m.squeezed_area += t.area3;
+      if (lhs < tightest * rhs) {
+        tightest = lhs / rhs;
+        m.squeeze_face = faces[i];
+      }
+    }
+  }
+  return m;
+}
+
+enum class Reason { distortion, overlap, squeeze };
+
+struct Flagged {
+  int region;
+  int seed_face;
+  Reason reason;
+};
+
+void check_options(const SplitChartsOptions& o) {
+  auto bad = [](const std::string& what) { throw Error(ErrorCode::invalid_option, what); };
+  if (!(o.max_distortion >= 0.0))
+    bad("max_distortion must be >= 0 (got " + std::to_string(o.max_distortion) + ")");
+  if (!(o.squeeze_ratio >= 0.0 && o.squeeze_ratio < 1.0))
+    bad("squeeze ratio must be in [0, 1), got " + std::to_string(o.squeeze_ratio));
+  if (!(o.squeeze_fraction >= 0.0 && o.squeeze_fraction < 1.0))
+    bad("squeeze fraction must be in [0, 1), got " + std::to_string(o.squeeze_fraction));
+  if (o.max_rounds < 0) bad("max_rounds must be >= 0, got " + std::to_string(o.max_rounds));
+}
+
+}  // namespace
+
+std::size_t unwrap_without_overlap(Mesh& mesh, const ParameterizeOptions& param,
+                                   const std::vector<int>& regions, ParameterizeResult& total) {
+  if (regions.empty()) return 0;
+  std::vector<int> redo = regions;
+  if (param.method == ParamMethod::slim) {
+    ParameterizeOptions guarded = param;
+    guarded.slim_guard = true;
+    accumulate(total, parameterize_regions(mesh, guarded, redo));
+    redo.clear();
+    for (const ChartOverlap& o : find_chart_overlaps(mesh, &regions)) redo.push_back(o.region);
+  }
+  if (!redo.empty()) {
+    ParameterizeOptions start = param;
+    start.method = param.method == ParamMethod::slim || param.method == ParamMethod::arap
+                       ? ParamMethod::mvc
+                       : ParamMethod::tutte;
+    if (start.boundary == BoundaryShape::square) start.boundary = BoundaryShape::circle;
+    accumulate(total, parameterize_regions(mesh, start, redo));
+  }
+  return regions.size();
+}
+
+std::vector<double> chart_distortions(Mesh& mesh) {
+  auto region = face_region(mesh);
+  auto uv = halfedge_uv(mesh);
+  const detail::FacesByRegion groups = detail::group_faces_by_region(mesh, region);
+  std::vector<double> out(static_cast<std::size_t>(groups.regions()));
+  std::vector<FaceTerms> terms;
+  const SplitChartsOptions defaults;
+  for (int r = 0; r < groups.regions(); ++r)
+    out[r] = measure_chart(mesh, uv, groups.faces.data() + groups.start[r],
+                           groups.start[r + 1] - groups.start[r], defaults, terms)
+                 .distortion();
+  return out;
+}
+
+SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
+                               const SplitChartsOptions& options) {
+  check_options(options);
+  SplitChartsResult result;
+  auto region = face_region(mesh);
+  auto uv = halfedge_uv(mesh);
+  std::unique_ptr<DualGraph> dual;
+  std::unique_ptr<FpsVoronoi> voronoi;
+  std::unique_ptr<detail::ChartDijkstra> dijkstra;
+  FaceSetTopology topology(mesh);
+  std::vector<FaceTerms> terms;
+  std::vector<int> labels, cell_of;
+  std::vector<double> distortion;
+
+  detail::FacesByRegion groups = detail::group_faces_by_region(mesh, region);
+  int k = groups.regions();
+  std::vector<int> check(static_cast<std::size_t>(k));
+  for (int r = 0; r < k; ++r) check[r] = r;
+  distortion.assign(static_cast<std::size_t>(k), 0.0);
+  std::vector<double> area(static_cast<std::size_t>(k), 0.0);
+
+  // Flags the charts of `check` (measured from the current UVs), in increasing id order.
+  auto flag = [&]() {
+    std::vector<Flagged> flagged;
+    std::vector<ChartOverlap> overlaps;
+    if (options.split_overlaps) overlaps = find_chart_overlaps(mesh, &check);
+    std::size_t o = 0;
+    std::vector<int> sorted = check;
+    std::sort(sorted.begin(), sorted.end());
+    for (int r : sorted) {
+      const int* faces = groups.faces.data() + groups.start[r];
+      const int nf = groups.start[r + 1] - groups.start[r];
+      const ChartMeasure m = measure_chart(mesh, uv, faces, nf, options, terms);
+      distortion[r] = m.distortion();
+      area[r] = m.area3;
+      while (o < overlaps.size() && overlaps[o].region < r) ++o;
+      if (o < overlaps.size() && overlaps[o].region == r) {
+        flagged.push_back({r, overlaps[o].face, Reason::overlap});
+      } else if (options.split_squeezed && m.area3 > 0.0 && m.area_uv > 0.0 &&
+                 m.squeezed_area > options.squeeze_fraction * m.area3) {
+        flagged.push_back({r, m.squeeze_face, Reason::squeeze});
+      } else if (distortion[r] > options.max_distortion && m.worst_face >= 0) {
+        flagged.push_back({r, m.worst_face, Reason::distortion});
+      }
+    }
+    return flagged;
+  };
+
+  std::vector<Flagged> flagged = flag(), stuck;
+  while (!flagged.empty() && static_cast<int>(result.rounds) < options.max_rounds) {
+    if (!dual) {
+      dual = std::make_unique<DualGraph>(build_dual_graph(mesh, Metric::geodesic));
+      voronoi = std::make_unique<FpsVoronoi>(*dual);
+      dijkstra = std::make_unique<detail::ChartDijkstra>(*dual);
+    }
+    labels.resize(mesh.n_faces());
+    std::vector<int> changed;
+    int splits = 0;
+    for (const Flagged& fl : flagged) {
+      const int r = fl.region;
+      std::vector<int> faces(groups.faces.begin() + groups.start[r],
+                             groups.faces.begin() + groups.start[r + 1]);
+      if (faces.size() < 2) {  // a single triangle is the smallest disk
+        stuck.push_back(fl);
+        continue;
+      }
+      // Candidate splits in two, in order: along the boundary from the seed; a farthest-point
+      // Voronoi split whose first sample is the seed; three random Voronoi splits. The first
+      // whose two sides are both disks is taken; if none is, the first candidate's sides are
+      // refined into disks by two-sample Voronoi splits (Algorithm 1 with k = 2).
+      std::vector<int> side0, side1, first0, first1;
+      auto sides_from_labels = [&](std::vector<int>& s0, std::vector<int>& s1) {
+        s0.clear();
+        s1.clear();
+        for (int f : faces) (labels[f] == -2 ? s1 : s0).push_back(f);
+        return !s0.empty() && !s1.empty();
+      };
+      auto sides_from_voronoi = [&](std::uint64_t seed, int first) {
+        voronoi->partition(faces, 2, seed, cell_of, first);
+        side0.clear();
+        side1.clear();
+        for (std::size_t j = 0; j < faces.size(); ++j)
+          (cell_of[j] == 0 ? side0 : side1).push_back(faces[j]);
+        return !side0.empty() && !side1.empty();
+      };
+      bool found = false, have_first = false;
+      for (int f : faces) labels[f] = r;
+      if (detail::split_along_boundary(mesh, region, r, faces, fl.seed_face, -2, *dijkstra,
+                                       labels) &&
+          sides_from_labels(side0, side1)) {
+        found = topology.is_disk(side0) && topology.is_disk(side1);
+        first0 = side0;
+        first1 = side1;
+        have_first = true;
+      }
+      const std::uint64_t base = options.seed ^ (0x9E3779B97F4A7C15ull * (result.rounds + 1)) ^
+                                 (0xBF58476D1CE4E5B9ull * static_cast<std::uint64_t>(r));
+      for (int attempt = 0; attempt < 4 && !found; ++attempt) {
+        if (!sides_from_voronoi(base + static_cast<std::uint64_t>(attempt),
+                                attempt == 0 ? fl.seed_face : -1))
+          continue;
+        if (!have_first) {
+          first0 = side0;
+          first1 = side1;
+          have_first = true;
+        }
+        found = topology.is_disk(side0) && topology.is_disk(side1);
+      }
+      if (!have_first) {  // cannot be split
+        stuck.push_back(fl);
+        continue;
+      }
+      if (!found) {
+        side0 = std::move(first0);
+        side1 = std::move(first1);
+      }
+      std::deque<std::vector<int>> queue;
+      queue.push_back(std::move(side0));
+      queue.push_back(std::move(side1));
+      bool kept = false;
+      std::uint64_t refine_seed = base ^ 0xD1B54A32D192ED03ull;
+      while (!queue.empty()) {
+        std::vector<int> piece = std::move(queue.front());
+        queue.pop_front();
+        if (!topology.is_disk(piece)) {
+          refine_seed = refine_seed * 6364136223846793005ull + 1442695040888963407ull;
+          const VoronoiResult vr = voronoi->partition(piece, 2, refine_seed, cell_of);
+          std::vector<std::vector<int>> cells(static_cast<std::size_t>(vr.cells));
+          for (std::size_t j = 0; j < piece.size(); ++j) cells[cell_of[j]].push_back(piece[j]);
+          for (auto& c : cells) queue.push_back(std::move(c));
+          continue;
+        }
+        const int id = kept ? k++ : r;
+        kept = true;
+        for (int f : piece) region[FaceHandle(f)] = id;
+        changed.push_back(id);
+      }
+      ++splits;
+      switch (fl.reason) {
+        case Reason::distortion:
+          ++result.distortion_splits;
+          break;
+        case Reason::overlap:
+          ++result.overlap_splits;
+          break;
+        case Reason::squeeze:
+          ++result.squeeze_splits;
+          break;
+      }
+    }
+    if (splits == 0) break;
+    ++result.rounds;
+    groups = detail::group_faces_by_region(mesh, region);
+    distortion.resize(static_cast<std::size_t>(k), 0.0);
+    area.resize(static_cast<std::size_t>(k), 0.0);
+    std::sort(changed.begin(), changed.end());
+    accumulate(result.parameterization, parameterize_regions(mesh, param, changed));
+    check = changed;
+    flagged = flag();
+  }
+
+  // What is left: charts still flagged, and charts that could not be split. Overlapping ones
+  // are unwrapped again without overlap.
+  flagged.insert(flagged.end(), stuck.begin(), stuck.end());
+  std::vector<int> fallback;
+  for (const Flagged& fl : flagged) {
+    switch (fl.reason) {
+      case Reason::distortion:
+        ++result.remaining_distorted;
+        break;
+      case Reason::overlap:
+        ++result.remaining_overlaps;
+        fallback.push_back(fl.region);
+        break;
+      case Reason::squeeze:
+        ++result.remaining_squeezed;
+        break;
+    }
+  }
+  if (!fallback.empty()) {
+    std::sort(fallback.begin(), fallback.end());
+    result.overlap_fallbacks =
+        unwrap_without_overlap(mesh, param, fallback, result.parameterization);
+    for (int r : fallback) {
+      const int* faces = groups.faces.data() + groups.start[r];
+      distortion[r] =
+          measure_chart(mesh, uv, faces, groups.start[r + 1] - groups.start[r], options, terms)
+              .distortion();
+    }
+  }
+  result.charts = static_cast<std::size_t>(k);
+  double total = 0.0, weighted = 0.0;
+  for (int r = 0; r < k; ++r) {
+    result.max_chart_distortion = std::max(result.max_chart_distortion, distortion[r]);
+    if (std::isfinite(distortion[r])) {
+      weighted += area[r] * distortion[r];
+      total += area[r];
+    }
+  }
+  result.mean_chart_distortion = total > 0.0 ? weighted / total : 0.0;
+  count_uv_triangles(mesh, result.parameterization);  // the final UVs' counts
+  return result;
+}
+
+}  // namespace diskify
