@@ -63,6 +63,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "detail/streams.hpp"
 #include "diskify/error.hpp"
 
 namespace diskify {
@@ -663,8 +664,8 @@ Soup read_stl(const std::string& path, const std::string& data) {
 /// Captures what OpenMesh prints (reader diagnostics go to omerr / omlog, which forward to
 /// std::cerr / std::clog) while alive, by swapping the stream buffers of std::cerr and
 /// std::clog. (Re-connecting OpenMesh's multiplexed streams instead would leak: its
-/// mostream::disconnect never frees the target it allocated in connect.) Not thread-safe:
-/// these streams are process-global.
+/// mostream::disconnect never frees the target it allocated in connect.) These streams are
+/// process-global: holds detail::standard_streams_mutex() while alive.
 class OpenMeshLogCapture {
  public:
   OpenMeshLogCapture()
@@ -711,6 +712,7 @@ class OpenMeshLogCapture {
     omerr().flush();  // OpenMesh buffers up to '\n'
     omlog().flush();
   }
+  std::lock_guard<std::mutex> lock_{detail::standard_streams_mutex()};  // first in, last out
   std::ostringstream buffer_;
   std::streambuf* old_err_;
   std::streambuf* old_log_;

@@ -45,6 +45,7 @@
 #include <string>
 #include <vector>
 
+#include "detail/streams.hpp"
 #include "diskify/error.hpp"
 
 namespace diskify {
@@ -76,7 +77,8 @@ class UnionFind {
 
 /// Keeps OpenMesh's diagnostics ("complex edge" from a refused add_face) off stderr while alive,
 /// by swapping std::cerr's buffer (omerr forwards to std::cerr). Swapping the buffer, rather
-/// than re-connecting omerr, avoids a leak in OpenMesh's mostream::disconnect.
+/// than re-connecting omerr, avoids a leak in OpenMesh's mostream::disconnect. Holds
+/// detail::standard_streams_mutex() while alive, so threads repair meshes at once safely.
 class QuietOpenMesh {
  public:
   QuietOpenMesh() : old_(std::cerr.rdbuf(sink_.rdbuf())) {}
@@ -88,6 +90,7 @@ class QuietOpenMesh {
   QuietOpenMesh& operator=(const QuietOpenMesh&) = delete;
 
  private:
+  std::lock_guard<std::mutex> lock_{detail::standard_streams_mutex()};  // first in, last out
   std::ostringstream sink_;
   std::streambuf* old_;
 };

@@ -18,6 +18,7 @@ add_executable(diskify_tests
   test_plot.cpp
   test_squeeze.cpp
   test_atlas.cpp
+  test_threads.cpp
 )
 target_link_libraries(diskify_tests PRIVATE diskify::diskify diskify_tools_common doctest::doctest TinyGLTF::TinyGLTF ${DISKIFY_STB_LIBRARY})
 target_include_directories(diskify_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
