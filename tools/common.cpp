@@ -128,6 +128,23 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
                "also score the result with diskify-eval's metrics (report field \"metrics\")");
 }
 
+void add_cut_options(CLI::App& app, CutArgs& c) {
+  app.add_option("--weight", c.weight,
+                 "boundary weight of the spanning tree: length (short cut) or sharpness (cut "
+                 "along sharp features)")
+      ->check(CLI::IsMember({"length", "sharpness"}))
+      ->capture_default_str();
+  app.add_flag("--no-prune", c.no_prune, "keep dangling branches of the cut (longer cut)");
+}
+
+diskify::CutOptions cut_options(const CommonArgs& a, const CutArgs& c) {
+  diskify::CutOptions o;
+  o.segment = segment_options(a);
+  o.graph.weight = diskify::parse_boundary_weight(c.weight);
+  o.graph.prune = !c.no_prune;
+  return o;
+}
+
 AtlasOptions atlas_options(const CommonArgs& a) {
   AtlasOptions o;
   o.parameterize.method = diskify::parse_param_method(a.param);
@@ -156,6 +173,13 @@ diskify::UvMesh write_outputs(Run& run, const CommonArgs& a, const std::string& 
   diskify::UvMesh uv =
       diskify::make_uv_mesh(run.soup, run.repaired.mesh, run.repaired.first_triangle);
   diskify::write_result(output, uv);
+  write_pictures(uv, a);
+  return uv;
+}
+
+void write_pictures(const diskify::UvMesh& uv, const CommonArgs& a) {
+  for (const std::string* p : {&a.layout, &a.render, &a.checker})
+    if (!p->empty()) ensure_parent_folder(*p);
   if (!a.layout.empty()) {
     diskify::LayoutOptions o;
     o.size = a.picture_size;
@@ -173,7 +197,99 @@ diskify::UvMesh write_outputs(Run& run, const CommonArgs& a, const std::string& 
     view.mode = diskify::RenderMode::checker;
     diskify::write_render(a.checker, uv, view);
   }
+}
+
+diskify::UvMesh write_segment_files(Run& run, const CommonArgs& a, const std::string& output) {
+  const std::string base = strip_extension(output);
+  diskify::Mesh& mesh = run.repaired.mesh;
+  diskify::UvMesh uv = write_outputs(run, a, output);
+  diskify::write_region_ids(base + ".regions.txt", run.soup, mesh, run.repaired.first_triangle);
+  diskify::write_region_ply(base + ".regions.ply", run.soup, mesh, run.repaired.first_triangle);
   return uv;
+}
+
+diskify::UvMesh write_cut_files(Run& run, const CommonArgs& a, const std::string& output) {
+  diskify::UvMesh uv = write_outputs(run, a, output);
+  diskify::write_cut_polylines(strip_extension(output) + ".cut.obj", run.soup, run.repaired.mesh);
+  return uv;
+}
+
+nlohmann::json segment_report(Run& run, const CommonArgs& a, const std::string& output,
+                              const diskify::UvMesh& uv) {
+  const diskify::SegmentOptions o = segment_options(a);
+  const std::string base = strip_extension(output);
+  diskify::Mesh& mesh = run.repaired.mesh;
+  const auto& s = run.segmentation;
+  nlohmann::json j;
+  j["tool"] = "diskify-segment";
+  j["input"] = a.input;
+  j["outputs"] = nlohmann::json::object();
+  if (!output.empty())
+    j["outputs"] = {{"obj", output},
+                    {"region_ids", base + ".regions.txt"},
+                    {"region_ply", base + ".regions.ply"}};
+  j["options"] = {{"metric", a.metric},
+                  {"samples", o.samples},
+                  {"refine_samples", o.refine_samples},
+                  {"threshold", s.threshold},
+                  {"merge", o.merge},
+                  {"small_chart", o.small_chart},
+                  {"seed", o.seed}};
+  j["repair"] = repair_json(run.repaired.report);
+  j["mesh"] = {{"vertices", mesh.n_vertices()}, {"faces", mesh.n_faces()}};
+  j["segmentation"] = {{"initial_samples", s.initial_samples},
+                       {"voronoi_regions", s.voronoi_regions},
+                       {"refined_regions", s.refined_regions},
+                       {"refine_splits", s.refine_splits},
+                       {"merges", s.merges},
+                       {"small_chart_merges", s.small_merges},
+                       {"regions", s.regions}};
+  j["regions"] = region_statistics(mesh, s.regions);
+  j.update(atlas_json(run, a));
+  add_common_report(j, run, a, uv);
+  j["seconds"] = seconds_json(run.seconds);
+  return j;
+}
+
+nlohmann::json cut_report(Run& run, const CommonArgs& a, const CutArgs& cut_args,
+                          const std::string& output, const diskify::UvMesh& uv) {
+  const diskify::CutOptions o = cut_options(a, cut_args);
+  diskify::Mesh& mesh = run.repaired.mesh;
+  const auto& c = run.cut;
+  const double sqrt_area = c.area > 0.0 ? std::sqrt(c.area) : 1.0;
+  nlohmann::json j;
+  j["tool"] = "diskify-cut";
+  j["input"] = a.input;
+  j["outputs"] = nlohmann::json::object();
+  if (!output.empty())
+    j["outputs"] = {{"obj", output}, {"cut_polylines", strip_extension(output) + ".cut.obj"}};
+  j["options"] = {{"metric", a.metric},
+                  {"weight", cut_args.weight},
+                  {"samples", o.segment.samples},
+                  {"refine_samples", o.segment.refine_samples},
+                  {"threshold", c.segmentation.threshold},
+                  {"merge", o.segment.merge},
+                  {"prune", o.graph.prune},
+                  {"seed", o.segment.seed}};
+  j["repair"] = repair_json(run.repaired.report);
+  j["mesh"] = {{"vertices_after_cut", mesh.n_vertices()}, {"faces", mesh.n_faces()}};
+  j["segmentation"] = {{"regions", c.segmentation.regions},
+                       {"refined_regions", c.segmentation.refined_regions},
+                       {"extra_splits", c.extra_splits},
+                       {"regions_used", c.graph.regions}};
+  j["cut"] = {{"segments", c.graph.segments.size()},
+              {"tree_segments", c.graph.tree_segments},
+              {"cut_segments", c.graph.cut_segments},
+              {"pruned_edges", c.graph.pruned_edges},
+              {"cut_edges", c.cut.cut_edges},
+              {"new_vertices", c.cut.new_vertices},
+              {"cut_length", c.graph.cut_length},
+              {"cut_length_normalized", c.graph.cut_length / sqrt_area},
+              {"disks", c.components}};
+  j.update(atlas_json(run, a));
+  add_common_report(j, run, a, uv);
+  j["seconds"] = seconds_json(run.seconds);
+  return j;
 }
 
 void add_common_report(nlohmann::json& report, Run& run, const CommonArgs& a,

@@ -87,6 +87,19 @@ struct CommonArgs {
 /// Declares the shared options on `app`; `default_output` describes the -o default.
 void add_common_options(CLI::App& app, CommonArgs& args, const std::string& default_output);
 
+/// diskify-cut's own options, beyond CommonArgs.
+struct CutArgs {
+  std::string weight = "length";
+  bool no_prune = false;
+};
+
+/// Declares diskify-cut's own options on `app`.
+void add_cut_options(CLI::App& app, CutArgs& args);
+
+/// The options of diskify-cut's pipeline: segment_options, and the cut graph's weight and
+/// pruning. Throws Error(invalid_option) naming the option for a bad value.
+diskify::CutOptions cut_options(const CommonArgs& args, const CutArgs& cut);
+
 /// The unwrapping and packing options the shared arguments ask for.
 AtlasOptions atlas_options(const CommonArgs& args);
 
@@ -95,6 +108,27 @@ AtlasOptions atlas_options(const CommonArgs& args);
 /// renderings (--render, --checker), creating missing folders for the outputs. Returns the
 /// UvMesh.
 diskify::UvMesh write_outputs(Run& run, const CommonArgs& args, const std::string& output);
+
+/// The pictures of write_outputs alone (--layout, --render, --checker, when asked for).
+void write_pictures(const diskify::UvMesh& uv, const CommonArgs& args);
+
+/// What diskify-segment writes for the output mesh `output`: write_outputs, then
+/// <base>.regions.txt and <base>.regions.ply. Returns the UvMesh.
+diskify::UvMesh write_segment_files(Run& run, const CommonArgs& args, const std::string& output);
+
+/// What diskify-cut writes for the output mesh `output`: write_outputs, then the cut polylines
+/// <base>.cut.obj. Returns the UvMesh.
+diskify::UvMesh write_cut_files(Run& run, const CommonArgs& args, const std::string& output);
+
+/// diskify-segment's JSON report of `run`, whose files (write_segment_files) went to `output`
+/// ("" = none were written: "outputs" then lists only the pictures); `uv` is the result's UvMesh
+/// (add_common_report). Ends with "seconds", so call it when every stage is timed.
+nlohmann::json segment_report(Run& run, const CommonArgs& args, const std::string& output,
+                              const diskify::UvMesh& uv);
+
+/// diskify-cut's JSON report, as segment_report (files: write_cut_files).
+nlohmann::json cut_report(Run& run, const CommonArgs& args, const CutArgs& cut,
+                          const std::string& output, const diskify::UvMesh& uv);
 
 /// The report fields the shared arguments add: the pictures under "outputs" (layout, render,
 /// checker, when asked for) and, with --metrics, "metrics" (metrics_json of diskify::evaluate on

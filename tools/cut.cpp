@@ -9,16 +9,8 @@
 
 namespace {
 
-struct CutArgs {
-  std::string weight = "length";
-  bool no_prune = false;
-};
-
-int run(const tools::CommonArgs& a, const CutArgs& cut_args) {
-  diskify::CutOptions o;
-  o.segment = tools::segment_options(a);
-  o.graph.weight = diskify::parse_boundary_weight(cut_args.weight);
-  o.graph.prune = !cut_args.no_prune;
+int run(const tools::CommonArgs& a, const tools::CutArgs& cut_args) {
+  const diskify::CutOptions o = tools::cut_options(a, cut_args);
 
   const std::string output = a.output.empty() ? tools::stem(a.input) + "_cut.obj" : a.output;
   const std::string base = tools::strip_extension(output);
@@ -30,46 +22,15 @@ int run(const tools::CommonArgs& a, const CutArgs& cut_args) {
   };
   tools::Run run =
       tools::run_pipeline(a.input, tools::Pipeline::cut, o, tools::atlas_options(a), progress);
-  diskify::Mesh& mesh = run.repaired.mesh;
   diskify::UvMesh uv;
   {
     progress("write");
     tools::Stopwatch w(run.seconds, "write");
-    uv = tools::write_outputs(run, a, output);
-    diskify::write_cut_polylines(polylines, run.soup, mesh);
+    uv = tools::write_cut_files(run, a, output);
   }
   const auto& c = run.cut;
   const double sqrt_area = c.area > 0.0 ? std::sqrt(c.area) : 1.0;
-  nlohmann::json j;
-  j["tool"] = "diskify-cut";
-  j["input"] = a.input;
-  j["outputs"] = {{"obj", output}, {"cut_polylines", polylines}};
-  j["options"] = {{"metric", a.metric},
-                  {"weight", cut_args.weight},
-                  {"samples", o.segment.samples},
-                  {"refine_samples", o.segment.refine_samples},
-                  {"threshold", c.segmentation.threshold},
-                  {"merge", o.segment.merge},
-                  {"prune", o.graph.prune},
-                  {"seed", o.segment.seed}};
-  j["repair"] = tools::repair_json(run.repaired.report);
-  j["mesh"] = {{"vertices_after_cut", mesh.n_vertices()}, {"faces", mesh.n_faces()}};
-  j["segmentation"] = {{"regions", c.segmentation.regions},
-                       {"refined_regions", c.segmentation.refined_regions},
-                       {"extra_splits", c.extra_splits},
-                       {"regions_used", c.graph.regions}};
-  j["cut"] = {{"segments", c.graph.segments.size()},
-              {"tree_segments", c.graph.tree_segments},
-              {"cut_segments", c.graph.cut_segments},
-              {"pruned_edges", c.graph.pruned_edges},
-              {"cut_edges", c.cut.cut_edges},
-              {"new_vertices", c.cut.new_vertices},
-              {"cut_length", c.graph.cut_length},
-              {"cut_length_normalized", c.graph.cut_length / sqrt_area},
-              {"disks", c.components}};
-  j.update(tools::atlas_json(run, a));
-  tools::add_common_report(j, run, a, uv);
-  j["seconds"] = tools::seconds_json(run.seconds);
+  const nlohmann::json j = tools::cut_report(run, a, cut_args, output, uv);
   diskify::write_file_atomically(report, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
 
   if (!a.quiet) {
@@ -104,13 +65,8 @@ int main(int argc, char** argv) {
       "different vt on the two sides of a cut edge), the cut as OBJ polylines (.cut.obj) and a "
       "JSON report."};
   tools::CommonArgs a;
-  CutArgs c;
+  tools::CutArgs c;
   tools::add_common_options(app, a, "<input name>_cut.obj in the current folder");
-  app.add_option("--weight", c.weight,
-                 "boundary weight of the spanning tree: length (short cut) or sharpness (cut "
-                 "along sharp features)")
-      ->check(CLI::IsMember({"length", "sharpness"}))
-      ->capture_default_str();
-  app.add_flag("--no-prune", c.no_prune, "keep dangling branches of the cut (longer cut)");
+  tools::add_cut_options(app, c);
   return tools::tool_main(app, argc, argv, "diskify-cut", [&] { return run(a, c); });
 }

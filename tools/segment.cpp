@@ -11,7 +11,6 @@ namespace {
 int run(const tools::CommonArgs& a) {
   diskify::CutOptions co;
   co.segment = tools::segment_options(a);
-  const diskify::SegmentOptions& o = co.segment;
 
   const std::string output = a.output.empty() ? tools::stem(a.input) + "_segmented.obj" : a.output;
   const std::string base = tools::strip_extension(output);
@@ -27,37 +26,10 @@ int run(const tools::CommonArgs& a) {
   {
     progress("write");
     tools::Stopwatch w(run.seconds, "write");
-    uv = tools::write_outputs(run, a, output);
-    diskify::write_region_ids(base + ".regions.txt", run.soup, mesh, run.repaired.first_triangle);
-    diskify::write_region_ply(base + ".regions.ply", run.soup, mesh, run.repaired.first_triangle);
+    uv = tools::write_segment_files(run, a, output);
   }
   const auto& s = run.segmentation;
-  nlohmann::json j;
-  j["tool"] = "diskify-segment";
-  j["input"] = a.input;
-  j["outputs"] = {{"obj", output},
-                  {"region_ids", base + ".regions.txt"},
-                  {"region_ply", base + ".regions.ply"}};
-  j["options"] = {{"metric", a.metric},
-                  {"samples", o.samples},
-                  {"refine_samples", o.refine_samples},
-                  {"threshold", s.threshold},
-                  {"merge", o.merge},
-                  {"small_chart", o.small_chart},
-                  {"seed", o.seed}};
-  j["repair"] = tools::repair_json(run.repaired.report);
-  j["mesh"] = {{"vertices", mesh.n_vertices()}, {"faces", mesh.n_faces()}};
-  j["segmentation"] = {{"initial_samples", s.initial_samples},
-                       {"voronoi_regions", s.voronoi_regions},
-                       {"refined_regions", s.refined_regions},
-                       {"refine_splits", s.refine_splits},
-                       {"merges", s.merges},
-                       {"small_chart_merges", s.small_merges},
-                       {"regions", s.regions}};
-  j["regions"] = tools::region_statistics(mesh, s.regions);
-  j.update(tools::atlas_json(run, a));
-  tools::add_common_report(j, run, a, uv);
-  j["seconds"] = tools::seconds_json(run.seconds);
+  const nlohmann::json j = tools::segment_report(run, a, output, uv);
   diskify::write_file_atomically(report, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
 
   if (!a.quiet) {
