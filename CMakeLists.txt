@@ -16,6 +16,7 @@ option(DISKIFY_BUILD_TOOLS "Build the diskify-* command-line tools" ${DISKIFY_TO
 option(DISKIFY_BUILD_TESTS "Build the doctest test suite" ${DISKIFY_TOP_LEVEL})
 option(DISKIFY_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
 option(DISKIFY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DISKIFY_BUILD_PYTHON "Build the Python module (python/) and the Blender add-on (blender/)" OFF)
 
 find_package(OpenMesh REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -74,6 +75,10 @@ endif()
 if(DISKIFY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(DISKIFY_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 include(cmake/DiskifyInstall.cmake)
