@@ -36,10 +36,10 @@ install(TARGETS diskify-segment diskify-cut RUNTIME DESTINATION diskify/bin COMP
 if(DISKIFY_BUILD_TESTS)
   # pytest, one CTest test per file so that ctest -j2 runs them side by side and times each.
   foreach(suite module)
-    add_test(NAME "python: ${suite}"
+    add_test(NAME python-${suite}
       COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
               ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${suite}.py)
-    set_tests_properties("python: ${suite}" PROPERTIES TIMEOUT 1200
+    set_tests_properties(python-${suite} PROPERTIES TIMEOUT 1200
       ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};DISKIFY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
