@@ -43,3 +43,32 @@ if(DISKIFY_BUILD_TESTS)
       ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};DISKIFY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
+
+# The Blender add-on as a zip for Edit > Preferences > Add-ons > Install: the add-on and a copy of
+# the package (Blender 3.4 from Debian runs the system's Python 3.11, which this module is for).
+set(DISKIFY_ADDON_STAGE ${CMAKE_BINARY_DIR}/blender)
+set(DISKIFY_ADDON_ZIP ${DISKIFY_ADDON_STAGE}/diskify_unwrap.zip)
+add_custom_command(OUTPUT ${DISKIFY_ADDON_ZIP}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${DISKIFY_ADDON_STAGE}/diskify_unwrap ${DISKIFY_ADDON_ZIP}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${DISKIFY_ADDON_STAGE}/diskify_unwrap/diskify
+  COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/blender/diskify_unwrap/__init__.py
+          ${DISKIFY_ADDON_STAGE}/diskify_unwrap/
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/diskify/__init__.py
+          $<TARGET_FILE:_diskify> ${DISKIFY_ADDON_STAGE}/diskify_unwrap/diskify/
+  COMMAND ${CMAKE_COMMAND} -E tar cf ${DISKIFY_ADDON_ZIP} --format=zip diskify_unwrap
+  WORKING_DIRECTORY ${DISKIFY_ADDON_STAGE}
+  DEPENDS _diskify ${PROJECT_SOURCE_DIR}/blender/diskify_unwrap/__init__.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/diskify/__init__.py
+  COMMENT "Blender add-on: ${DISKIFY_ADDON_ZIP}")
+add_custom_target(blender-addon DEPENDS ${DISKIFY_ADDON_ZIP})
+
+find_program(DISKIFY_BLENDER blender)
+if(DISKIFY_BUILD_TESTS AND DISKIFY_BLENDER)
+  # The add-on in a real Blender, headless; built with the tests so that ctest finds the zip.
+  add_custom_target(blender-addon-for-tests ALL DEPENDS ${DISKIFY_ADDON_ZIP})
+  add_test(NAME blender-addon
+    COMMAND ${DISKIFY_BLENDER} -b --factory-startup --python-exit-code 1
+            -P ${PROJECT_SOURCE_DIR}/tests/blender/test_addon.py)
+  set_tests_properties(blender-addon PROPERTIES TIMEOUT 1200
+    ENVIRONMENT "DISKIFY_ADDON_ZIP=${DISKIFY_ADDON_ZIP};DISKIFY_TOOLS_DIR=$<TARGET_FILE_DIR:diskify-eval>;DISKIFY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

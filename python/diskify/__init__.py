@@ -58,7 +58,8 @@ class Result:
 def options(tool="segment"):
     """The keyword arguments of segment() (tool="segment") or cut() (tool="cut"): a list of
     dicts with "name", "flag" (True/False only), "default" (as the tool's --help shows it, ""
-    when it shows none) and "help". They come from the tools' own option declarations."""
+    when it shows none), "help" and "choices" (the values allowed, [] = any). They come from
+    the tools' own option declarations."""
     return [dict(o, name=o["name"].replace("-", "_")) for o in _diskify.options(tool)]
 
 

@@ -443,7 +443,8 @@ py::dict run(const std::string& tool, const std::vector<std::string>& args, py::
 }
 
 /// The options of a tool, for the Python layer: name (the long name without dashes), whether it
-/// is a flag, its default as the tool prints it ("" = none shown) and its help.
+/// is a flag, its default as the tool prints it ("" = none shown), its help and the values it
+/// allows (empty = any).
 py::list options(const std::string& tool) {
   ToolArgs a(tool);
   py::list list;
@@ -454,6 +455,22 @@ py::list options(const std::string& tool) {
     d["flag"] = o->get_items_expected_max() == 0;
     d["default"] = o->get_default_str();
     d["help"] = o->get_description();
+    // The values an IsMember check allows, from the type name CLI11 shows ("TEXT:{a,b}").
+    std::vector<std::string> choices;
+    const std::string type = o->get_type_name();
+    const auto open = type.find('{'), close = type.find('}');
+    if (open != std::string::npos && close != std::string::npos && close > open) {
+      std::string item;
+      for (const char ch : type.substr(open + 1, close - open - 1) + ",") {
+        if (ch != ',') {
+          item += ch;
+        } else if (!item.empty()) {
+          choices.push_back(item);
+          item.clear();
+        }
+      }
+    }
+    d["choices"] = choices;
     list.append(d);
   }
   return list;
