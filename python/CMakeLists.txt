@@ -17,7 +17,7 @@ target_link_libraries(_diskify PRIVATE diskify::diskify diskify_tools_common)
 diskify_set_warnings(_diskify)
 set_target_properties(_diskify PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${DISKIFY_PYTHON_PACKAGE_DIR})
 
-set(DISKIFY_PYTHON_SOURCES __init__.py)
+set(DISKIFY_PYTHON_SOURCES __init__.py batch.py)
 foreach(file ${DISKIFY_PYTHON_SOURCES})
   configure_file(diskify/${file} ${DISKIFY_PYTHON_PACKAGE_DIR}/${file} COPYONLY)
 endforeach()
@@ -29,13 +29,13 @@ add_custom_target(diskify_python ALL DEPENDS _diskify diskify-segment diskify-cu
 # The package in a folder of its own (a site-packages folder, or the wheel setup.py builds):
 # <prefix>/diskify/{__init__.py, batch.py, _diskify*.so, bin/diskify-segment, bin/diskify-cut}.
 install(TARGETS _diskify LIBRARY DESTINATION diskify COMPONENT python EXCLUDE_FROM_ALL)
-install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/diskify/__init__.py
+install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/diskify/__init__.py ${CMAKE_CURRENT_SOURCE_DIR}/diskify/batch.py
   DESTINATION diskify COMPONENT python EXCLUDE_FROM_ALL)
 install(TARGETS diskify-segment diskify-cut RUNTIME DESTINATION diskify/bin COMPONENT python EXCLUDE_FROM_ALL)
 
 if(DISKIFY_BUILD_TESTS)
   # pytest, one CTest test per file so that ctest -j2 runs them side by side and times each.
-  foreach(suite module)
+  foreach(suite module batch)
     add_test(NAME python-${suite}
       COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
               ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${suite}.py)

@@ -655,6 +655,8 @@ PYBIND11_MODULE(_diskify, m) {
         return tools::write_gallery(outdir, names);
       },
       py::arg("outdir"), py::arg("names"), "diskify-batch's index.html of OUTDIR.");
+  m.def("collect_mesh_files", &tools::collect_mesh_files, py::arg("inputs"),
+        "diskify-batch's inputs: files, folders (their mesh files, sorted) and manifests.");
   m.def(
       "running_peak",
       [](bool reset) {
