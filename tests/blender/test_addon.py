@@ -176,6 +176,31 @@ def main():
         for pipeline in ("segment", "cut"):
             run_case(addon, module, path, pipeline, exact)
 
+    # Every selected mesh, packed together by Blender into one UV square.
+    first = import_obj(SOURCE / "data" / "spot.obj")
+    bpy.ops.wm.obj_import(filepath=str(SOURCE / "data" / "spot.obj"))
+    second = bpy.context.selected_objects[0]
+    first.select_set(True)
+    bpy.context.view_layer.objects.active = first
+    bpy.ops.object.mode_set(mode="EDIT")
+    result = bpy.ops.uv.diskify_unwrap(pipeline="cut", pack="BLENDER", padding=8)
+    check(result == {"FINISHED"}, f"two meshes: {result}")
+    bpy.ops.object.mode_set(mode="OBJECT")
+    boxes = []
+    for obj in (first, second):
+        check(obj.data.uv_layers.active.name == "Diskify", f"{obj.name}: no Diskify UV map")
+        uv = np.empty(len(obj.data.loops) * 2)
+        obj.data.uv_layers.active.data.foreach_get("uv", uv)
+        uv = uv.reshape(-1, 2)
+        check(np.all(uv >= 0) and np.all(uv <= 1), f"{obj.name}: a UV outside [0,1]^2")
+        boxes.append((uv.min(axis=0), uv.max(axis=0)))
+    # Shared UV space: the two meshes' charts side by side, not each over the whole square.
+    (lo0, hi0), (lo1, hi1) = boxes
+    overlap = np.maximum(0, np.minimum(hi0, hi1) - np.maximum(lo0, lo1)).prod()
+    check(overlap < 0.05 * min((hi0 - lo0).prod(), (hi1 - lo1).prod()),
+          f"the two meshes' UVs overlap: boxes {boxes}")
+    print("[test_addon] two meshes packed into one UV space")
+
     # Errors go to the status bar (the operator's report), not a traceback.
     obj = import_obj(SOURCE / "data" / "spot.obj")
     co = np.empty(len(obj.data.vertices) * 3)
