@@ -161,6 +161,8 @@ class UV_OT_diskify_unwrap(bpy.types.Operator):
         layout.prop(self, "method")
         if hasattr(self, "max_distortion"):
             layout.prop(self, "max_distortion")
+            if self.max_distortion == "VALUE":
+                layout.prop(self, "max_distortion_value")
         layout.prop(self, "padding")
         layout.prop(self, "resolution")
         layout.prop(self, "seed")
@@ -174,8 +176,10 @@ class UV_OT_diskify_unwrap(bpy.types.Operator):
     def diskify_options(self):
         options = dict(quiet=True, param=self.method, padding=self.padding,
                        resolution=self.resolution, seed=self.seed)
-        if hasattr(self, "max_distortion"):
-            options["max_distortion"] = self.max_distortion
+        if hasattr(self, "max_distortion"):  # the tools' words: auto, none or a number
+            options["max_distortion"] = (repr(self.max_distortion_value)
+                                         if self.max_distortion == "VALUE"
+                                         else self.max_distortion.lower())
         return options
 
     def execute(self, context):
@@ -236,12 +240,25 @@ class UV_OT_diskify_unwrap(bpy.types.Operator):
         return {"FINISHED"}
 
 
-# Max distortion, when the tools have that option (the add-on follows the module's options).
+# Max distortion, when the tools have that option (the add-on follows the module's options): the
+# tools take "auto" (their default: a bound chosen per method), "none" or a number, so the panel
+# offers the three, with the number in a field of its own.
 _max_distortion = _option("segment", "max_distortion")
 if _max_distortion is not None:
-    UV_OT_diskify_unwrap.__annotations__["max_distortion"] = FloatProperty(
+    _word = str(_max_distortion["default"] or "auto").lower()
+    UV_OT_diskify_unwrap.__annotations__["max_distortion"] = EnumProperty(
         name="Max Distortion", description=_max_distortion["help"],
-        default=_default("max_distortion", 0.0), min=0.0)
+        items=[("AUTO", "Auto", "The tools' default bound for the method"),
+               ("NONE", "None", "No bound: charts are split only where they overlap"),
+               ("VALUE", "Value", "Split every chart whose distortion exceeds the value")],
+        default=_word.upper() if _word in ("auto", "none") else "VALUE")
+    try:
+        _value = float(_word)
+    except ValueError:
+        _value = 1.0
+    UV_OT_diskify_unwrap.__annotations__["max_distortion_value"] = FloatProperty(
+        name="Bound", description="Largest distortion a chart may keep", default=_value,
+        min=0.0)
 
 
 def menu_func(self, context):
