@@ -1,17 +1,26 @@
 // diskify-batch: isolation of failures, resumption, sharding and the time limit.
 #include <doctest/doctest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "diskify/io.hpp"
 #include "gallery.hpp"
 
 namespace fs = std::filesystem;
@@ -71,6 +80,70 @@ std::vector<std::string> image_sources(const std::string& html) {
   for (auto it = std::sregex_iterator(html.begin(), html.end(), src); it != std::sregex_iterator();
        ++it)
     out.push_back((*it)[1].str());
+  return out;
+}
+
+/// A closed torus of n x m vertices (2 n m triangles) as OBJ; returns the face count.
+std::size_t write_torus(const fs::path& path, int n, int m) {
+  std::ofstream out(path);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double u = 2.0 * M_PI * i / n, v = 2.0 * M_PI * j / m;
+      out << "v " << (2.0 + std::cos(v)) * std::cos(u) << " " << (2.0 + std::cos(v)) * std::sin(u)
+          << " " << std::sin(v) << "\n";
+    }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const int a = i * m + j + 1, b = (i + 1) % n * m + j + 1,
+                c = (i + 1) % n * m + (j + 1) % m + 1, d = i * m + (j + 1) % m + 1;
+      out << "f " << a << " " << b << " " << c << "\nf " << a << " " << c << " " << d << "\n";
+    }
+  return std::size_t(2 * n * m);
+}
+
+/// The batch.jsonl rows that parse, and how many lines did not.
+std::vector<nlohmann::json> rows(const fs::path& ledger, std::size_t* broken = nullptr) {
+  std::vector<nlohmann::json> out;
+  if (broken) *broken = 0;
+  for (const auto& l : lines(ledger)) {
+    auto j = nlohmann::json::parse(l, nullptr, /*allow_exceptions=*/false);
+    if (j.is_object())
+      out.push_back(std::move(j));
+    else if (broken)
+      ++*broken;
+  }
+  return out;
+}
+
+/// The processes whose parent is `parent` (from /proc), zombies left out.
+std::vector<pid_t> live_children(pid_t parent) {
+  std::vector<pid_t> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "stat");
+    std::string stat;
+    std::getline(in, stat);
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    char state = 0;
+    long ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent && state != 'Z') out.push_back(pid_t(std::stol(name)));
+  }
+  return out;
+}
+
+/// Every final (not temporary) file of a folder with its size and modification time.
+std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> final_files(
+    const fs::path& dir) {
+  std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (n.find(".tmp-") == std::string::npos) out[n] = {fs::file_size(e), fs::last_write_time(e)};
+  }
   return out;
 }
 
@@ -211,6 +284,149 @@ TEST_CASE("diskify-batch: a broken mesh is recorded and the batch goes on; resum
   results = lines(out / "batch.jsonl");
   CHECK(results.size() == 4);
   CHECK(count(results, "b.off") == 2);
+}
+
+TEST_CASE("diskify-batch: a done mesh without a row gets one from its report; a partial row ends") {
+  const fs::path in = fresh_dir("ledger-in"), out = fresh_dir("ledger-out");
+  for (const char* n : {"a", "b", "c"}) write_torus(in / (std::string(n) + ".obj"), 12, 8);
+  const std::string args = "'" + in.string() + "' -o '" + out.string() + "' -q";
+  REQUIRE(run_batch(args) == 0);
+  const auto first = lines(out / "batch.jsonl");
+  REQUIRE(first.size() == 3);
+  // What a batch killed at the worst instants leaves: b's worker finished but its row was never
+  // written; the batch died in the middle of c's row; a's worker had been killed while writing
+  // its OBJ (its report is from an earlier run, its temporary is left).
+  {
+    std::ofstream ledger(out / "batch.jsonl", std::ios::trunc);
+    for (const auto& l : first)
+      if (l.find("\"name\":\"a\"") != std::string::npos) ledger << l << "\n";
+    for (const auto& l : first)
+      if (l.find("\"name\":\"c\"") != std::string::npos) ledger << l.substr(0, l.size() / 2);
+  }
+  fs::rename(out / "a.obj", out / "a.obj.tmp-99999999");
+  const auto b_time = fs::last_write_time(out / "b.obj"),
+             c_time = fs::last_write_time(out / "c.obj");
+  CHECK(run_batch(args) == 0);
+  std::size_t broken = 0;
+  const auto after = rows(out / "batch.jsonl", &broken);
+  CHECK(broken == 1);  // c's half row, on a line of its own
+  std::map<std::string, std::vector<nlohmann::json>> by_name;
+  for (const auto& r : after) by_name[r["name"].get<std::string>()].push_back(r);
+  REQUIRE(by_name.size() == 3);
+  // a: its old row, and the rerun's (its report named an OBJ that did not exist).
+  REQUIRE(by_name["a"].size() == 2);
+  CHECK(by_name["a"][1]["status"] == "ok");
+  CHECK(by_name["a"][1]["recovered"] == false);
+  CHECK(fs::exists(out / "a.obj"));
+  CHECK_FALSE(fs::exists(out / "a.obj.tmp-99999999"));
+  // b and c were not rerun: their rows come from their reports.
+  for (const char* n : {"b", "c"}) {
+    CAPTURE(n);
+    REQUIRE(by_name[n].size() == 1);
+    CHECK(by_name[n][0]["status"] == "ok");
+    CHECK(by_name[n][0]["recovered"] == true);
+    CHECK(by_name[n][0]["input"] == (in / (std::string(n) + ".obj")).string());
+    CHECK(by_name[n][0]["seconds"].get<double>() > 0.0);
+  }
+  CHECK(fs::last_write_time(out / "b.obj") == b_time);
+  CHECK(fs::last_write_time(out / "c.obj") == c_time);
+  // Everything is recorded now: another rerun adds nothing.
+  const std::size_t n_lines = lines(out / "batch.jsonl").size();
+  CHECK(run_batch(args) == 0);
+  CHECK(lines(out / "batch.jsonl").size() == n_lines);
+}
+
+TEST_CASE(
+    "diskify-batch: SIGKILL mid-run; no worker writes after it, the rerun records each once") {
+  const fs::path in = fresh_dir("kill-in"), out = fresh_dir("kill-out");
+  const int n = 40;
+  std::map<std::string, std::size_t> faces;
+  for (int k = 0; k < n; ++k) {
+    const std::string name = "t" + std::to_string(10 + k);
+    faces[name] = write_torus(in / (name + ".obj"), 8 + k % 17, 6 + k % 5);
+  }
+  // The batch's workers become this process's children when the batch dies, so it can reap them
+  // and be sure none is left.
+  REQUIRE(prctl(PR_SET_CHILD_SUBREAPER, 1) == 0);
+  const std::string in_s = in.string(), out_s = out.string();
+  const pid_t batch = fork();
+  REQUIRE(batch >= 0);
+  if (batch == 0) {
+    const int devnull = open("/dev/null", O_WRONLY);
+    dup2(devnull, 1);
+    dup2(devnull, 2);
+    execl(DISKIFY_BATCH_TOOL, DISKIFY_BATCH_TOOL, in_s.c_str(), "-o", out_s.c_str(), "-j", "2",
+          "-q", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it after a few rows, at an instant when a worker runs (guard against a hang: 2 min).
+  using Clock = std::chrono::steady_clock;
+  bool armed = false;
+  for (const auto until = Clock::now() + std::chrono::minutes(2); Clock::now() < until;) {
+    if (lines(out / "batch.jsonl").size() >= 4 && !live_children(batch).empty()) {
+      armed = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  kill(batch, SIGKILL);
+  int status = 0;
+  waitpid(batch, &status, 0);
+  const auto at_death = final_files(out);
+  // Reap every orphaned worker; a worker that outlived the batch would finish its mesh and write.
+  int orphans = 0;
+  bool all_reaped = false;
+  for (const auto until = Clock::now() + std::chrono::minutes(2); Clock::now() < until;) {
+    int s = 0;
+    const pid_t r = waitpid(-1, &s, WNOHANG);
+    if (r > 0) {
+      ++orphans;
+    } else if (r < 0 && errno == ECHILD) {
+      all_reaped = true;
+      break;
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+  prctl(PR_SET_CHILD_SUBREAPER, 0);
+  REQUIRE(armed);
+  CHECK(WIFSIGNALED(status));
+  CHECK(WTERMSIG(status) == SIGKILL);
+  CHECK(all_reaped);
+  CHECK(orphans >= 1);
+  // Nothing was written after the batch died.
+  CHECK(final_files(out) == at_death);
+  const std::size_t rows_at_death = rows(out / "batch.jsonl").size();
+  CHECK(rows_at_death < std::size_t(n));
+
+  // The same command again finishes the batch.
+  CHECK(run_batch("'" + in_s + "' -o '" + out_s + "' -j 2 -q") == 0);
+  std::size_t broken = 0;
+  const auto ledger = rows(out / "batch.jsonl", &broken);
+  CHECK(broken == 0);
+  std::map<std::string, int> seen;
+  for (const auto& r : ledger) {
+    const std::string name = r["name"].get<std::string>();
+    CAPTURE(name);
+    ++seen[name];
+    CHECK(r["status"] == "ok");
+    CHECK(r["input"] == (in / (name + ".obj")).string());
+  }
+  CHECK(seen.size() == std::size_t(n));
+  for (const auto& [name, expected_faces] : faces) {
+    CAPTURE(name);
+    CHECK(seen[name] == 1);
+    // The row agrees with complete outputs: a report that parses and lists them, and an OBJ
+    // with every input face.
+    const auto report = nlohmann::json::parse(slurp(out / (name + ".json")), nullptr, false);
+    REQUIRE(report.is_object());
+    CHECK(report["mesh"]["faces"] == expected_faces);
+    for (const auto& [key, path] : report["outputs"].items())
+      CHECK(fs::exists(out / fs::path(path.get<std::string>()).filename()));
+    CHECK(diskify::read_soup((out / (name + ".obj")).string()).n_faces() == expected_faces);
+  }
+  for (const auto& e : fs::directory_iterator(out))
+    CHECK(e.path().filename().string().find(".tmp-") == std::string::npos);
 }
 
 TEST_CASE("diskify-batch: shards split the inputs exactly once") {

@@ -2,6 +2,7 @@
 // process per mesh, with a per-mesh time and memory limit, sharding and resumption.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -17,6 +18,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -65,6 +67,125 @@ std::string last_error_line(const std::string& log) {
   return last;
 }
 
+/// OUTDIR/batch.jsonl, one JSON object per line. Each row goes out in one write(2) on a file
+/// opened with O_APPEND, so a batch killed at any instant leaves whole rows, and at most an
+/// unterminated last line, which the next batch ends with a newline and every reader skips.
+class Ledger {
+ public:
+  explicit Ledger(const std::string& path) : path_(path) {
+    {
+      std::ifstream in(path, std::ios::binary);
+      std::string line;
+      while (std::getline(in, line)) {
+        const auto j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+        if (j.is_object() && j.contains("name") && j["name"].is_string() && j.contains("status") &&
+            j["status"].is_string())
+          last_status_[j["name"].get<std::string>()] = j["status"].get<std::string>();
+      }
+    }
+    fd_ = open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw diskify::Error(diskify::ErrorCode::io,
+                           path + ": cannot write (" + std::strerror(errno) + ")");
+    // A batch killed in the middle of a row leaves a partial line: end it, so the next row is
+    // whole and readers skip only the broken one.
+    const int rd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    char last = '\n';
+    if (rd >= 0) {
+      const off_t size = lseek(rd, 0, SEEK_END);
+      if (size > 0 && pread(rd, &last, 1, size - 1) != 1) last = '\n';
+      close(rd);
+    }
+    if (last != '\n') write_all("\n");
+  }
+  Ledger(const Ledger&) = delete;
+  Ledger& operator=(const Ledger&) = delete;
+  ~Ledger() { close(fd_); }
+
+  /// The status of the last row for `name`, "" if it has none.
+  std::string last_status(const std::string& name) const {
+    const auto it = last_status_.find(name);
+    return it == last_status_.end() ? std::string() : it->second;
+  }
+
+  void append(const nlohmann::json& row) {
+    write_all(row.dump() + "\n");
+    last_status_[row["name"].get<std::string>()] = row["status"].get<std::string>();
+  }
+
+ private:
+  void write_all(const std::string& text) {
+    std::size_t at = 0;
+    while (at < text.size()) {
+      const ssize_t n = ::write(fd_, text.data() + at, text.size() - at);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0)
+        throw diskify::Error(diskify::ErrorCode::io,
+                             path_ + ": cannot write (" + std::strerror(errno) + ")");
+      at += std::size_t(n);
+    }
+  }
+
+  std::string path_;
+  int fd_ = -1;
+  std::map<std::string, std::string> last_status_;
+};
+
+/// The report of a finished mesh, or null. The tools write the report last (atomically, after
+/// every other output), so a report that parses and whose listed outputs all exist means the
+/// mesh is complete. Outputs are looked up by file name in `outdir`: the paths in the report are
+/// as the batch that ran it spelled them.
+nlohmann::json finished_report(const std::string& report, const std::string& outdir) {
+  std::ifstream in(report, std::ios::binary);
+  if (!in) return nullptr;
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return nullptr;
+  if (j.contains("outputs") && j["outputs"].is_object())
+    for (const auto& [key, value] : j["outputs"].items())
+      if (!value.is_string() ||
+          !fs::exists(fs::path(outdir) / fs::path(value.get<std::string>()).filename()))
+        return nullptr;
+  return j;
+}
+
+/// The row of a mesh whose report exists but that batch.jsonl does not record as ok: a batch was
+/// killed after its worker finished and before it wrote the row.
+nlohmann::json recovered_row(const std::string& input, const std::string& name,
+                             const nlohmann::json& report) {
+  double seconds = 0.0;
+  if (report.contains("seconds") && report["seconds"].is_object())
+    for (const auto& [stage, t] : report["seconds"].items())
+      if (t.is_number()) seconds += t.get<double>();
+  return {{"input", input},     {"name", name}, {"status", "ok"},   {"exit_code", 0},
+          {"seconds", seconds}, {"detail", ""}, {"recovered", true}};
+}
+
+/// Removes the temporaries ("<output>.tmp-<pid>") that killed workers left for this shard's
+/// meshes (no worker of this shard runs yet). A temporary belongs to the mesh whose name is the
+/// longest one that, followed by '.', starts the file name, so meshes of other shards sharing the
+/// folder are left alone.
+void remove_stale_temporaries(const std::string& outdir, const std::vector<std::string>& names,
+                              const std::set<std::size_t>& mine) {
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < names.size(); ++i) index.emplace(names[i], i);
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(outdir, ec)) {
+    const std::string n = e.path().filename().string();
+    const auto at = n.rfind(".tmp-");
+    if (at == std::string::npos || at + 5 == n.size() ||
+        n.find_first_not_of("0123456789", at + 5) != std::string::npos)
+      continue;
+    const std::string base = n.substr(0, at);
+    for (auto dot = base.rfind('.'); dot != std::string::npos && dot > 0;
+         dot = base.rfind('.', dot - 1)) {
+      const auto it = index.find(base.substr(0, dot));
+      if (it == index.end()) continue;
+      if (mine.count(it->second)) fs::remove(e.path(), ec);
+      break;
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -72,8 +193,9 @@ int main(int argc, char** argv) {
       "diskify-batch: run diskify-segment or diskify-cut over many meshes, one isolated process "
       "per mesh. A mesh that fails, crashes, runs out of memory or time is recorded and the batch "
       "goes on. Results go to OUTDIR/<name>.obj (+ the tool's other files) and one JSON line per "
-      "mesh to OUTDIR/batch.jsonl; a rerun skips meshes whose report already exists. With "
-      "--gallery, every mesh also gets pictures and OUTDIR/index.html shows them all."};
+      "mesh to OUTDIR/batch.jsonl; a rerun skips meshes whose report and outputs exist (recording "
+      "any that a killed batch left without a row) and reruns the rest. Workers die with the "
+      "batch. With --gallery, every mesh also gets pictures and OUTDIR/index.html shows them all."};
   std::vector<std::string> inputs, tool_args;
   std::string outdir, tool = "segment", shard = "0/1";
   int jobs = 1;
@@ -159,23 +281,30 @@ int main(int argc, char** argv) {
     auto report_of = [&](std::size_t i) {
       return (fs::path(outdir) / all_names[i]).string() + ".json";
     };
+    Ledger ledger((fs::path(outdir) / "batch.jsonl").string());
     std::vector<std::size_t> todo;
-    std::size_t skipped = 0;
+    std::size_t skipped = 0, recovered = 0;
     for (std::size_t i : mine) {
-      if (!force && fs::exists(report_of(i))) {
-        ++skipped;
+      const nlohmann::json report =
+          force ? nlohmann::json() : finished_report(report_of(i), outdir);
+      if (report.is_null()) {
+        todo.push_back(i);
         continue;
       }
-      todo.push_back(i);
+      ++skipped;
+      // Done, but a batch killed between the worker's exit and its row never recorded it.
+      if (ledger.last_status(all_names[i]) != "ok") {
+        ledger.append(recovered_row(all[i], all_names[i], report));
+        ++recovered;
+      }
     }
-    std::ofstream results((fs::path(outdir) / "batch.jsonl").string(), std::ios::app);
-    if (!results)
-      throw diskify::Error(diskify::ErrorCode::io, outdir + ": cannot write batch.jsonl");
+    remove_stale_temporaries(outdir, all_names, std::set<std::size_t>(mine.begin(), mine.end()));
 
     const auto batch_start = Clock::now();
     std::size_t done = 0, failures = 0;
     std::vector<Job> running;
     std::size_t next = 0;
+    const pid_t batch_pid = getpid();
     auto launch = [&](std::size_t i) {
       const std::string out = (fs::path(outdir) / all_names[i]).string();
       const std::string log = out + ".log";
@@ -191,6 +320,10 @@ int main(int argc, char** argv) {
       const pid_t pid = fork();
       if (pid < 0) throw diskify::Error(diskify::ErrorCode::internal, "fork failed");
       if (pid == 0) {
+        // The worker dies with the batch (SIGKILL included): it must not go on and write
+        // outputs that no row will ever record. If the batch died before prctl, exit now.
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != batch_pid) _exit(127);
         const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         if (fd >= 0) {
           dup2(fd, 1);
@@ -240,10 +373,13 @@ int main(int argc, char** argv) {
             fs::remove(e.path(), ec);
         }
       }
-      nlohmann::json j = {{"input", all[job.index]}, {"name", all_names[job.index]},
-                          {"status", o.status},      {"exit_code", o.exit_code},
-                          {"seconds", o.seconds},    {"detail", o.detail}};
-      results << j.dump() << "\n" << std::flush;
+      ledger.append({{"input", all[job.index]},
+                     {"name", all_names[job.index]},
+                     {"status", o.status},
+                     {"exit_code", o.exit_code},
+                     {"seconds", o.seconds},
+                     {"detail", o.detail},
+                     {"recovered", false}});
       ++done;
       if (!quiet) {
         const double elapsed = std::chrono::duration<double>(Clock::now() - batch_start).count();
@@ -255,7 +391,10 @@ int main(int argc, char** argv) {
       }
     };
     if (!quiet && skipped)
-      std::fprintf(stderr, "[diskify-batch] %zu meshes already done, skipped\n", skipped);
+      std::fprintf(stderr,
+                   "[diskify-batch] %zu meshes already done, skipped (%zu recorded from their "
+                   "reports)\n",
+                   skipped, recovered);
     while (next < todo.size() || !running.empty()) {
       while (next < todo.size() && running.size() < std::size_t(jobs)) launch(todo[next++]);
       bool progressed = false;
