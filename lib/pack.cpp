@@ -518,6 +518,11 @@ class Packer {
       int best_x = -1, best_o = -1;
       double best_y = 0.0;
       for (int o = 0; o < orientations_; ++o) {
+        // Wider than the square (make_profile's column count would exceed columns_): skipped
+        // before the profile is made, since at a scale far too large that count would not even
+        // fit an int.
+        const double wo = o % 2 == 0 ? chart.w : chart.h;
+        if (!(f * wo + 2.0 * r_ <= limit)) continue;
         Profile& p = profiles_[o];
         make_profile(chart, o, f, r_, rectangles_, p, lo_, hi_);
         if (p.columns > columns_ || !(p.height < best_top)) continue;
