@@ -16,6 +16,7 @@ option(DISKIFY_BUILD_TOOLS "Build the diskify-* command-line tools" ${DISKIFY_TO
 option(DISKIFY_BUILD_TESTS "Build the doctest test suite" ${DISKIFY_TOP_LEVEL})
 option(DISKIFY_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
 option(DISKIFY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DISKIFY_BUILD_FUZZERS "Build the libFuzzer targets of fuzz/ (clang; ASan + UBSan)" OFF)
 
 find_package(OpenMesh REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -24,6 +25,17 @@ find_package(TinyGLTF REQUIRED)  # Debian ships tinygltf as a shared library
 find_library(DISKIFY_STB_LIBRARY stb REQUIRED)  # stb_image_write (libstb-dev)
 
 include(cmake/DiskifyWarnings.cmake)
+
+if(DISKIFY_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DISKIFY_BUILD_FUZZERS needs clang (-DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  # Coverage instrumentation and the sanitizers for everything built here, the library included;
+  # the fuzz targets link libFuzzer itself (fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_library(diskify STATIC
   lib/io.cpp
@@ -69,6 +81,10 @@ endif()
 if(DISKIFY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(DISKIFY_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 include(cmake/DiskifyInstall.cmake)

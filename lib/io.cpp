@@ -1111,17 +1111,27 @@ Soup read_soup(const std::string& path) {
     fail(ErrorCode::io, path,
          "unsupported format '" + fs::path(path).extension().string() +
              "' (expected .obj, .off, .ply or .stl)");
-  const std::string data = read_file(path);
+  return read_soup_from_memory(read_file(path), ext.substr(1), path);
+}
+
+Soup read_soup_from_memory(const std::string& data, const std::string& format,
+                           const std::string& name) {
+  std::string ext = lower(format);
+  if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
+  if (ext != "obj" && ext != "off" && ext != "ply" && ext != "stl")
+    fail(ErrorCode::invalid_option, name,
+         "unsupported format '" + format + "' (expected obj, off, ply or stl)");
+  if (data.empty()) fail(ErrorCode::parse, name, "file is empty");
   Soup soup;
-  if (ext == ".obj")
-    soup = read_obj(path, data);
-  else if (ext == ".off")
-    soup = read_off(path, data);
-  else if (ext == ".ply")
-    soup = read_ply(path, data);
+  if (ext == "obj")
+    soup = read_obj(name, data);
+  else if (ext == "off")
+    soup = read_off(name, data);
+  else if (ext == "ply")
+    soup = read_ply(name, data);
   else
-    soup = read_stl(path, data);
-  validate_soup(path, soup);
+    soup = read_stl(name, data);
+  validate_soup(name, soup);
   return soup;
 }
 

@@ -39,6 +39,12 @@ struct Soup {
 /// truncated, has no faces, non-finite coordinates or out-of-range indices.
 Soup read_soup(const std::string& path);
 
+/// Reads a mesh held in memory exactly as read_soup reads a file with those bytes: `format` is
+/// "obj", "off", "ply" or "stl" (case-insensitive, a leading '.' allowed), `name` stands for
+/// the path in error messages. Throws diskify::Error(invalid_option) for another format.
+Soup read_soup_from_memory(const std::string& data, const std::string& format,
+                           const std::string& name = "<memory>");
+
 /// Writes `path` atomically: `write` fills a stream opened on a temporary file next to `path`,
 /// which is renamed over `path` only when `write` returns and the stream is good. On any
 /// failure the temporary is removed and diskify::Error is thrown; no partial file remains.
