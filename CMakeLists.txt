@@ -38,14 +38,24 @@ if(DISKIFY_BUILD_FUZZERS)
 endif()
 
 add_library(diskify STATIC
-  lib/io.cpp
+  lib/io/read.cpp
+  lib/io/obj.cpp
+  lib/io/off.cpp
+  lib/io/ply.cpp
+  lib/io/stl.cpp
+  lib/io/write.cpp
   lib/repair.cpp
   lib/topology.cpp
   lib/dual_graph.cpp
   lib/voronoi.cpp
   lib/refine.cpp
   lib/merge.cpp
-  lib/parameterize.cpp
+  lib/parameterize/parameterize.cpp
+  lib/parameterize/boundary.cpp
+  lib/parameterize/fixed_boundary.cpp
+  lib/parameterize/lscm.cpp
+  lib/parameterize/arap.cpp
+  lib/parameterize/sparse_lu.cpp
   lib/pack.cpp
   lib/segment.cpp
   lib/cut_graph.cpp
