@@ -291,8 +291,8 @@ TEST_CASE("io: ascii PLY") {
   const Soup s = diskify::read_soup(path);
   REQUIRE(s.n_vertices() == 4);
   CHECK(s.points[2] == Vec3(0.25, 0.5, 0));
-  // OpenMesh hands PLY coordinates over as float, even for `double` properties.
-  CHECK(s.points[3][0] == static_cast<double>(as_float(0.1)));
+  // `double` properties are read exactly (and `float` ones as float: see below).
+  CHECK(s.points[3][0] == 0.1);
   CHECK(faces_of(s) == Faces{{0, 1, 2}, {0, 1, 3, 2}, {2, 2, 1}});
 }
 
@@ -309,6 +309,92 @@ TEST_CASE("io: binary PLY, both endiannesses, with an extra element") {
       CHECK(faces_of(s) == faces);
     }
   }
+}
+
+TEST_CASE("io: PLY layouts OpenMesh's reader misread: each property read as declared") {
+  TempDir dir;
+  // Face properties before and after the index list (a scalar and a list OpenMesh does not
+  // know), a list in an element before the vertices, an obj_info line that holds header words,
+  // integer and double coordinates, and an element of no properties declared 2^64 - 1 times.
+  const std::string head =
+      "comment x\nobj_info element face 9 property list uchar int vertex_indices\n"
+      "element nothing 18446744073709551615\n"
+      "element edge 2\nproperty list uchar int vertex_pair\nproperty uchar flag\n"
+      "element vertex 4\nproperty short x\nproperty double y\nproperty float z\n"
+      "element face 2\nproperty ushort flags\nproperty list uchar uint vertex_indices\n"
+      "property list int float texcoord\nend_header\n";
+  const std::vector<Vec3> points = {{0, 0, 0}, {1, 0, 0.5}, {0, 0.1, 0}, {-2, 1, -0.25}};
+  const Faces faces = {{0, 1, 2}, {3, 2, 1, 0}};
+  const std::string ascii = "ply\nformat ascii 1.0\n" + head +
+                            "2 0 1 7\n2 1 2 8\n"
+                            "0 0 0\n1 0 0.5\n0 0.1 0\n-2 1 -0.25\n"
+                            "5 3 0 1 2 2 0.5 0.5\n6 4 3 2 1 0 0\n";
+  for (bool big : {false, true}) {
+    CAPTURE(big);
+    std::string bin = std::string("ply\nformat ") +
+                      (big ? "binary_big_endian" : "binary_little_endian") + " 1.0\n" + head;
+    for (int e = 0; e < 2; ++e) {
+      put(bin, std::uint8_t(2));
+      put(bin, std::int32_t(e), big);
+      put(bin, std::int32_t(e + 1), big);
+      put(bin, std::uint8_t(7 + e));
+    }
+    for (const Vec3& p : points) {
+      put(bin, static_cast<std::int16_t>(p[0]), big);
+      put(bin, p[1], big);
+      put(bin, static_cast<float>(p[2]), big);
+    }
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      put(bin, std::uint16_t(5 + f), big);
+      put(bin, static_cast<std::uint8_t>(faces[f].size()));
+      for (int i : faces[f]) put(bin, static_cast<std::uint32_t>(i), big);
+      put(bin, std::int32_t(f == 0 ? 2 : 0), big);
+      if (f == 0) {
+        put(bin, 0.5f, big);
+        put(bin, 0.5f, big);
+      }
+    }
+    const Soup b = diskify::read_soup(dir.write("layout.ply", bin));
+    CHECK(b.points == points);
+    CHECK(faces_of(b) == faces);
+  }
+  const Soup a = diskify::read_soup(dir.write("layout-ascii.ply", ascii));
+  CHECK(a.points == points);
+  CHECK(faces_of(a) == faces);
+  // What the reader refuses, with the line.
+  const std::string v3 = "property float x\nproperty float y\nproperty float z\n";
+  expect_error(dir.write("type.ply",
+                         "ply\nformat ascii 1.0\nelement vertex 1\nproperty half x\n"
+                         "end_header\n"),
+               ErrorCode::parse, "line 4: unknown PLY type 'half'");
+  expect_error(dir.write("count.ply",
+                         "ply\nformat ascii 1.0\nelement face 1\nproperty list "
+                         "float int vertex_indices\nend_header\n"),
+               ErrorCode::parse, "line 4: a PLY list count of type 'float'");
+  expect_error(dir.write("twice.ply", "ply\nformat ascii 1.0\nelement vertex 1\n" + v3 +
+                                          "element vertex 1\n" + v3 + "end_header\n"),
+               ErrorCode::parse, "line 7: a second PLY element 'vertex'");
+  expect_error(dir.write("findex.ply", "ply\nformat ascii 1.0\nelement vertex 3\n" + v3 +
+                                           "element face 1\nproperty list uchar float "
+                                           "vertex_indices\nend_header\n"),
+               ErrorCode::parse, "PLY face list 'vertex_indices' does not hold integers");
+  expect_error(dir.write("fcount.ply", "ply\nformat ascii 1.0\nelement vertex 3\n" + v3 +
+                                           "element face 1\nproperty list uchar int "
+                                           "vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
+                                           "3.5 0 1 2\n"),
+               ErrorCode::parse, "line 13: '3.5' is not an integer");
+  expect_error(dir.write("index.ply", "ply\nformat ascii 1.0\nelement vertex 3\n" + v3 +
+                                          "element face 1\nproperty list uchar int "
+                                          "vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
+                                          "3 0 1 4294967296\n"),
+               ErrorCode::invalid_input,
+               "face 0 references vertex 4294967296 but the file has only 3");
+  // A `float` coordinate beyond float's range is no number a float holds.
+  expect_error(dir.write("big.ply", "ply\nformat ascii 1.0\nelement vertex 3\n" + v3 +
+                                        "element face 1\nproperty list uchar int "
+                                        "vertex_indices\nend_header\n0 0 0\n1e39 0 0\n0 1 0\n"
+                                        "3 0 1 2\n"),
+               ErrorCode::invalid_input, "vertex 1 (line 11) has a non-finite coordinate");
 }
 
 TEST_CASE("io: STL ascii and binary, welded by exact coordinate") {

@@ -2,10 +2,10 @@
 /// \file io.hpp
 /// Reading any OBJ / OFF / PLY (ascii or binary) / STL file into a raw polygon soup that records
 /// exactly what the file says (no vertex duplication, no dropped or re-split faces), and writing
-/// Diskify's results. PLY goes through OpenMesh's reader and a recording importer; OBJ, ascii
-/// OFF and STL through exact parsers of our own, because OpenMesh 9's readers change those
-/// files silently (see the comments at the top of lib/io/read.cpp and of each format's file,
-/// lib/io/obj.cpp, off.cpp, ply.cpp and stl.cpp, for what was measured).
+/// Diskify's results. Every format goes through an exact parser of our own, because OpenMesh 9's
+/// readers change those files silently or, on hostile input, exhaust memory (see the comments at
+/// the top of lib/io/read.cpp and of each format's file, lib/io/obj.cpp, off.cpp, ply.cpp and
+/// stl.cpp, for what was measured).
 
 #include <array>
 #include <cstdint>

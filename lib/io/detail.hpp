@@ -118,7 +118,7 @@ Soup read_obj(const std::string& path, const std::string& data, ObjTexcoords* te
 /// The ascii OFF parser ([ST][C][N]OFF); binary OFF is rejected.
 Soup read_off(const std::string& path, const std::string& data);
 
-/// The PLY reader (OpenMesh's, behind checks of the header and the body).
+/// The PLY parser (ascii, binary of either byte order; any elements and properties).
 Soup read_ply(const std::string& path, const std::string& data);
 
 /// The STL parser (binary or ascii), vertices welded by exact coordinate.

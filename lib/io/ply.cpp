@@ -1,29 +1,32 @@
-// The PLY reader (ascii and binary, any endianness, extra elements): OpenMesh's PLY reader,
-// through IOManager().read() and our own BaseImporter (SoupImporter) that records every vertex
-// and every face verbatim.
+// The PLY reader (ascii and binary, either byte order, any elements and properties): the header
+// line by line, then the body record by record as the header declares it.
 //
-// Why OpenMesh's reader here (measured on OpenMesh 9.0, Debian 12): it passes faces exactly as
-// stored (repeated and out-of-range indices included) and reports binary truncation. Around it
-// we parse the header counts ourselves (a truncated ascii body can still "succeed" with fewer
-// elements) and scan an ascii body for tokens that are not finite numbers: on "nan" OpenMesh's
-// ascii reader silently turns the rest of the file into zeros and empty faces and still returns
-// true. OpenMesh delivers PLY coordinates as float (BaseImporter::set_point takes a Vec3f), so a
-// PLY with `double` coordinates is rounded to float.
+// Why our own (OpenMesh 9.0 on Debian 12, read and fuzzed): OpenMesh's PLY reader reads the
+// header as a stream of words, not lines, so "element" or "property" inside an obj_info line
+// declares one, and a format version or an element count that is not a number (or above 2^32)
+// leaves the stream failed and the header loop never ends, its log growing until memory runs
+// out. It reads an ascii list count as unsigned and then stores that many indices without
+// looking for the end of the file, so a face "-1 0 1 2" or "4000000000 0 1 2" allocates
+// gigabytes. It skips one value for a list it does not know (any list but vertex_indices and
+// texcoord), forgets the face properties declared before vertex_indices, stops at the first
+// ascii token that is not a number yet reports success (zeros after it), reads on past the end
+// of a binary body, and hands coordinates over as float even for `double` properties. Diskify
+// read PLY through it until fuzz_ply found the first of these (issue 13).
+//
+// Here: every property is read as its declared type, `float` coordinates as float and `double`
+// ones exactly; elements other than vertex and face are walked and skipped; the vertex_indices
+// (or vertex_index) list of every face is kept verbatim; every read is checked against the end of
+// the data before anything is stored, and nothing is reserved from a declared count, so a header
+// that declares billions of elements fails as soon as the data runs out. Errors name the file
+// and the line (ascii) or the element and record (binary) and the cause.
 
-#include <OpenMesh/Core/IO/IOManager.hh>
-#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
-#include <OpenMesh/Core/System/omstream.hh>
-
-#include <algorithm>
-#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <iostream>
+#include <cstring>
 #include <limits>
-#include <sstream>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "io/detail.hpp"
@@ -31,392 +34,433 @@
 namespace diskify::io_detail {
 namespace {
 
-/// Captures what OpenMesh prints (reader diagnostics go to omerr / omlog, which forward to
-/// std::cerr / std::clog) while alive, by swapping the stream buffers of std::cerr and
-/// std::clog. (Re-connecting OpenMesh's multiplexed streams instead would leak: its
-/// mostream::disconnect never frees the target it allocated in connect.) Not thread-safe:
-/// these streams are process-global.
-class OpenMeshLogCapture {
- public:
-  OpenMeshLogCapture()
-      : old_err_(std::cerr.rdbuf(buffer_.rdbuf())), old_log_(std::clog.rdbuf(buffer_.rdbuf())) {}
-  ~OpenMeshLogCapture() {
-    flush();
-    std::cerr.rdbuf(old_err_);
-    std::clog.rdbuf(old_log_);
-  }
-  OpenMeshLogCapture(const OpenMeshLogCapture&) = delete;
-  OpenMeshLogCapture& operator=(const OpenMeshLogCapture&) = delete;
+enum class PlyType { int8, uint8, int16, uint16, int32, uint32, float32, float64 };
 
-  /// The distinct messages so far, on one line. The PLY reader's header warnings ("Unsupported
-  /// keyword : obj_info", "unsupported element type: camera") are left out when there is
-  /// anything else to say.
-  std::string text() {
-    flush();
-    std::istringstream in(buffer_.str());
-    std::vector<std::string> messages, warnings;
-    std::string line;
-    while (std::getline(in, line)) {
-      while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back())))
-        line.pop_back();
-      if (line.empty()) continue;
-      const bool warning = line.rfind("Unsupported keyword", 0) == 0 ||
-                           line.find("unsupported element type") != std::string::npos;
-      auto& list = warning ? warnings : messages;
-      if (std::find(list.begin(), list.end(), line) == list.end()) list.push_back(line);
+/// The type of a PLY type name (PLY 1.0 names and the sized ones); false for another word.
+bool ply_type(const std::string& name, PlyType& type) {
+  static const std::pair<const char*, PlyType> types[] = {
+      {"char", PlyType::int8},      {"int8", PlyType::int8},       {"uchar", PlyType::uint8},
+      {"uint8", PlyType::uint8},    {"short", PlyType::int16},     {"int16", PlyType::int16},
+      {"ushort", PlyType::uint16},  {"uint16", PlyType::uint16},   {"int", PlyType::int32},
+      {"int32", PlyType::int32},    {"uint", PlyType::uint32},     {"uint32", PlyType::uint32},
+      {"float", PlyType::float32},  {"float32", PlyType::float32}, {"double", PlyType::float64},
+      {"float64", PlyType::float64}};
+  for (const auto& [n, t] : types)
+    if (name == n) {
+      type = t;
+      return true;
     }
-    std::string out;
-    for (const std::string& m : messages.empty() ? warnings : messages) {
-      if (!out.empty()) out += "; ";
-      out += m;
-      if (out.size() > 300) {
-        out += " ...";
-        break;
-      }
-    }
-    return out;
-  }
+  return false;
+}
 
- private:
-  static void flush() {
-    omerr().flush();  // OpenMesh buffers up to '\n'
-    omlog().flush();
+std::size_t type_size(PlyType t) {
+  switch (t) {
+    case PlyType::int8:
+    case PlyType::uint8:
+      return 1;
+    case PlyType::int16:
+    case PlyType::uint16:
+      return 2;
+    case PlyType::int32:
+    case PlyType::uint32:
+    case PlyType::float32:
+      return 4;
+    case PlyType::float64:
+      return 8;
   }
-  std::ostringstream buffer_;
-  std::streambuf* old_err_;
-  std::streambuf* old_log_;
+  return 0;
+}
+
+bool is_integer(PlyType t) {
+  return t != PlyType::float32 && t != PlyType::float64;
+}
+
+struct PlyProperty {
+  std::string name;
+  bool list = false;
+  PlyType count_type = PlyType::uint8;  ///< lists only
+  PlyType type = PlyType::float32;      ///< the scalar's, or the list items'
 };
 
-/// BaseImporter that records what the reader passes, verbatim: no dedup, no manifold checks.
-/// Stops storing (and flags overflow) past `max_vertices` / `max_faces` so that a reader
-/// looping on a bogus count cannot exhaust memory.
-class SoupImporter : public OpenMesh::IO::BaseImporter {
- public:
-  using VertexHandle = OpenMesh::VertexHandle;
-  using FaceHandle = OpenMesh::FaceHandle;
-  using HalfedgeHandle = OpenMesh::HalfedgeHandle;
-  using EdgeHandle = OpenMesh::EdgeHandle;
-  using Vec2f = OpenMesh::Vec2f;
-  using Vec3f = OpenMesh::Vec3f;
-  using Vec3d = OpenMesh::Vec3d;
-  using Vec3uc = OpenMesh::Vec3uc;
-  using Vec4uc = OpenMesh::Vec4uc;
-  using Vec4f = OpenMesh::Vec4f;
-  using StatusInfo = OpenMesh::Attributes::StatusInfo;
+struct PlyElement {
+  std::string name;
+  std::uint64_t count = 0;
+  std::vector<PlyProperty> properties;
 
-  SoupImporter(Soup& soup, std::size_t max_vertices, std::size_t max_faces)
-      : soup_(soup), max_vertices_(max_vertices), max_faces_(max_faces) {}
-
-  bool overflow() const { return overflow_; }
-  std::size_t vertex_calls() const { return n_vertices_; }
-  std::size_t face_calls() const { return n_faces_; }
-
-  VertexHandle add_vertex(const Vec3f& p) override { return record_vertex(Vec3(p[0], p[1], p[2])); }
-  VertexHandle add_vertex(const Vec3d& p) override { return record_vertex(p); }
-  VertexHandle add_vertex() override { return record_vertex(Vec3(0, 0, 0)); }
-  void set_point(VertexHandle vh, const Vec3f& p) override {
-    if (vh.idx() >= 0 && static_cast<std::size_t>(vh.idx()) < soup_.points.size())
-      soup_.points[vh.idx()] = Vec3(p[0], p[1], p[2]);
+  /// Index of the scalar property `name`, or of the list `name` (list = true); -1 if none.
+  int find(const std::string& property, bool list) const {
+    for (std::size_t i = 0; i < properties.size(); ++i)
+      if (properties[i].name == property && properties[i].list == list) return int(i);
+    return -1;
   }
-  FaceHandle add_face(const VHandles& indices) override {
-    const int id = static_cast<int>(n_faces_++);
-    if (n_faces_ > max_faces_) {
-      overflow_ = true;
-    } else {
-      corners_.clear();
-      for (const VertexHandle& vh : indices) corners_.push_back(vh.idx());
-      soup_.add_face(corners_);
-    }
-    return FaceHandle(id);
-  }
-  FaceHandle add_face(HalfedgeHandle) override { return FaceHandle(); }  // unsupported
-  HalfedgeHandle add_edge(VertexHandle, VertexHandle) override { return HalfedgeHandle(); }
-
-  // Everything else a reader may pass (normals, colors, texture coordinates, status) is ignored.
-  void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<Vec2f>&) override {}
-  void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<Vec3f>&) override {}
-  void set_face_texindex(FaceHandle, int) override {}
-  void set_halfedge(VertexHandle, HalfedgeHandle) override {}
-  void set_normal(VertexHandle, const Vec3f&) override {}
-  void set_normal(VertexHandle, const Vec3d&) override {}
-  void set_color(VertexHandle, const Vec3uc&) override {}
-  void set_color(VertexHandle, const Vec4uc&) override {}
-  void set_color(VertexHandle, const Vec3f&) override {}
-  void set_color(VertexHandle, const Vec4f&) override {}
-  void set_texcoord(VertexHandle, const Vec2f&) override {}
-  void set_status(VertexHandle, const StatusInfo&) override {}
-  void set_next(HalfedgeHandle, HalfedgeHandle) override {}
-  void set_face(HalfedgeHandle, FaceHandle) override {}
-  void request_face_texcoords2D() override {}
-  void set_texcoord(HalfedgeHandle, const Vec2f&) override {}
-  void set_texcoord(VertexHandle, const Vec3f&) override {}
-  void set_texcoord(HalfedgeHandle, const Vec3f&) override {}
-  void set_status(HalfedgeHandle, const StatusInfo&) override {}
-  void set_color(EdgeHandle, const Vec3uc&) override {}
-  void set_color(EdgeHandle, const Vec4uc&) override {}
-  void set_color(EdgeHandle, const Vec3f&) override {}
-  void set_color(EdgeHandle, const Vec4f&) override {}
-  void set_status(EdgeHandle, const StatusInfo&) override {}
-  void set_normal(FaceHandle, const Vec3f&) override {}
-  void set_normal(FaceHandle, const Vec3d&) override {}
-  void set_color(FaceHandle, const Vec3uc&) override {}
-  void set_color(FaceHandle, const Vec4uc&) override {}
-  void set_color(FaceHandle, const Vec3f&) override {}
-  void set_color(FaceHandle, const Vec4f&) override {}
-  void set_status(FaceHandle, const StatusInfo&) override {}
-  void add_texture_information(int, std::string) override {}
-  // reserve(): the default no-op. Header counts are not trusted for allocation.
-
-  std::size_t n_vertices() const override { return n_vertices_; }
-  std::size_t n_faces() const override { return n_faces_; }
-  std::size_t n_edges() const override { return 0; }
-
- private:
-  VertexHandle record_vertex(const Vec3& p) {
-    const int id = static_cast<int>(n_vertices_++);
-    if (n_vertices_ > max_vertices_)
-      overflow_ = true;
-    else
-      soup_.points.push_back(p);
-    return VertexHandle(id);
-  }
-
-  Soup& soup_;
-  std::size_t max_vertices_, max_faces_;
-  std::size_t n_vertices_ = 0, n_faces_ = 0;
-  bool overflow_ = false;
-  std::vector<int> corners_;
 };
 
 struct PlyHeader {
-  struct Element {
-    std::string name;
-    long long count = 0;
-    std::vector<std::string> properties;  // "list:NAME" for list properties
-    /// Per property, in bytes: the list's count type (0 for a scalar) and the item (or
-    /// scalar) type; -1 for a type name PLY does not define.
-    std::vector<std::pair<int, int>> sizes;
-  };
-  std::string format;  // ascii, binary_little_endian, binary_big_endian
-  std::vector<Element> elements;
-  std::size_t body = 0;  // offset of the first byte after "end_header\n"
-  int header_lines = 0;
+  enum class Format { none, ascii, little_endian, big_endian };
+  Format format = Format::none;
+  std::vector<PlyElement> elements;
+  std::size_t body = 0;  ///< offset of the first byte after the end_header line
+  int lines = 0;         ///< lines of the header, end_header included
 
-  const Element* element(const std::string& name) const {
-    for (const Element& e : elements)
+  const PlyElement* element(const std::string& name) const {
+    for (const PlyElement& e : elements)
       if (e.name == name) return &e;
     return nullptr;
   }
-  long long count(const std::string& name) const {
-    const Element* e = element(name);
+  std::uint64_t count(const std::string& name) const {
+    const PlyElement* e = element(name);
     return e ? e->count : 0;
   }
 };
 
-/// Bytes of a PLY scalar type (both the PLY 1.0 names and the sized ones), -1 if unknown.
-int ply_type_size(const std::string& type) {
-  static const std::pair<const char*, int> sizes[] = {
-      {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
-      {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
-      {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
-  for (const auto& [name, size] : sizes)
-    if (type == name) return size;
-  return -1;
+/// The words of one header line.
+std::vector<std::string> words(const char* b, const char* e) {
+  std::vector<std::string> out;
+  for (const char* p = skip_blanks(b, e); p < e; p = skip_blanks(p, e)) {
+    const char* q = p;
+    while (q < e && !is_space(*q)) ++q;
+    out.emplace_back(p, q);
+    p = q;
+  }
+  return out;
 }
 
-PlyHeader parse_ply_header(const std::string& path, const std::string& data) {
+PlyHeader parse_header(const std::string& path, const std::string& data) {
   PlyHeader h;
   LineReader lines(data);
   const char *b, *e;
-  bool first = true;
+  if (!lines.next(b, e) || words(b, e).empty() || words(b, e)[0] != "ply")
+    fail(ErrorCode::parse, path, "not a PLY file (no 'ply' magic line)");
   while (lines.next(b, e)) {
-    std::istringstream in(std::string(b, e));
-    std::string kw;
-    in >> kw;
-    if (first) {
-      if (kw != "ply") fail(ErrorCode::parse, path, "not a PLY file (no 'ply' magic line)");
-      first = false;
-      continue;
-    }
-    if (kw == "format") {
-      in >> h.format;
-      if (h.format != "ascii" && h.format != "binary_little_endian" &&
-          h.format != "binary_big_endian")
-        fail(ErrorCode::parse, path, "unknown PLY format '" + h.format + "'");
-    } else if (kw == "element") {
-      PlyHeader::Element el;
-      in >> el.name >> el.count;
-      if (!in || el.count < 0)
-        fail(ErrorCode::parse, path,
-             "line " + std::to_string(lines.line()) + ": malformed PLY element line");
+    const std::vector<std::string> w = words(b, e);
+    const std::string at = "line " + std::to_string(lines.line()) + ": ";
+    if (w.empty()) continue;
+    if (w[0] == "format") {
+      if (w.size() < 2) fail(ErrorCode::parse, path, at + "malformed PLY format line");
+      if (w[1] == "ascii")
+        h.format = PlyHeader::Format::ascii;
+      else if (w[1] == "binary_little_endian")
+        h.format = PlyHeader::Format::little_endian;
+      else if (w[1] == "binary_big_endian")
+        h.format = PlyHeader::Format::big_endian;
+      else
+        fail(ErrorCode::parse, path, "unknown PLY format '" + w[1].substr(0, 40) + "'");
+    } else if (w[0] == "element") {
+      PlyElement el;
+      const char* first = w.size() >= 3 ? w[2].data() : nullptr;
+      const char* last = first ? first + w[2].size() : nullptr;
+      if (!first || std::from_chars(first, last, el.count).ptr != last)
+        fail(ErrorCode::parse, path, at + "malformed PLY element line");
+      el.name = w[1];
+      if ((el.name == "vertex" || el.name == "face") && h.element(el.name))
+        fail(ErrorCode::parse, path, at + "a second PLY element '" + el.name + "'");
       h.elements.push_back(el);
-    } else if (kw == "end_header") {
-      h.body = static_cast<std::size_t>((e - data.data())) + (e < data.data() + data.size());
-      h.header_lines = lines.line();
-      if (h.format.empty()) fail(ErrorCode::parse, path, "PLY header has no 'format' line");
-      return h;
-    } else if (kw == "property") {
-      std::string type, name;
-      in >> type;
-      std::pair<int, int> size{0, 0};
-      if (type == "list") {
-        std::string count_type, item_type;
-        in >> count_type >> item_type;
-        const int count_size = ply_type_size(count_type);
-        size = {count_size > 0 ? count_size : -1, ply_type_size(item_type)};
-        type = "list:";
-      } else {
-        size.second = ply_type_size(type);
-        type.clear();
+    } else if (w[0] == "property") {
+      PlyProperty p;
+      bool ok = !h.elements.empty() && w.size() >= 3;
+      if (ok && w[1] == "list") {
+        p.list = true;
+        ok = w.size() >= 5;
+        if (ok && !(ply_type(w[2], p.count_type) && ply_type(w[3], p.type)))
+          fail(ErrorCode::parse, path,
+               at + "unknown PLY type in '" + w[2].substr(0, 40) + " " + w[3].substr(0, 40) + "'");
+        if (ok && !is_integer(p.count_type))
+          fail(ErrorCode::parse, path, at + "a PLY list count of type '" + w[2] + "'");
+        if (ok) p.name = w[4];
+      } else if (ok) {
+        if (!ply_type(w[1], p.type))
+          fail(ErrorCode::parse, path, at + "unknown PLY type '" + w[1].substr(0, 40) + "'");
+        p.name = w[2];
       }
-      in >> name;
-      if (!in || h.elements.empty())
-        fail(ErrorCode::parse, path,
-             "line " + std::to_string(lines.line()) + ": malformed PLY property line");
-      h.elements.back().properties.push_back(type + name);
-      h.elements.back().sizes.push_back(size);
+      if (!ok) fail(ErrorCode::parse, path, at + "malformed PLY property line");
+      h.elements.back().properties.push_back(p);
+    } else if (w[0] == "end_header") {
+      h.body = static_cast<std::size_t>(e - data.data()) + (e < data.data() + data.size());
+      h.lines = lines.line();
+      if (h.format == PlyHeader::Format::none)
+        fail(ErrorCode::parse, path, "PLY header has no 'format' line");
+      return h;
     }
-    // comment / obj_info: ignored.
+    // comment, obj_info and any other line: ignored.
   }
   fail(ErrorCode::parse, path, "PLY header has no 'end_header' (truncated?)");
 }
 
-/// OpenMesh's ascii PLY reader stops parsing at the first token that is not a number but still
-/// reports success, with zeros and empty faces for the rest. Check every body token first.
-void check_ascii_ply_body(const std::string& path, const std::string& data, const PlyHeader& h) {
-  LineReader lines(data, h.body);
-  const char *b, *e;
-  long long element_line = 0;  // index of the non-empty body line (one element per line)
-  while (lines.next(b, e)) {
-    const char* p = skip_blanks(b, e);
-    if (p == e) continue;
-    while (p < e) {
-      double x = 0;
-      const char* tok = p;
-      const bool number = parse_double(p, e, x);
-      if (!number || !std::isfinite(x) || std::fabs(x) > std::numeric_limits<float>::max()) {
-        const int line = h.header_lines + lines.line();
-        // A number out of range on a vertex line: name the vertex.
-        long long before = 0;
-        for (const auto& el : h.elements) {
-          if (element_line < before + el.count) {
-            if (number && el.name == "vertex")
-              fail(ErrorCode::invalid_input, path,
-                   non_finite_message(static_cast<std::size_t>(element_line - before), line));
-            break;
-          }
-          before += el.count;
-        }
-        fail(ErrorCode::parse, path,
-             "line " + std::to_string(line) + ": " + quote_token(tok, e) +
-                 " is not a finite number in single-precision range (ascii PLY body)");
-      }
-      p = skip_blanks(p, e);
+/// The ascii body as words, with their line numbers.
+class AsciiBody {
+ public:
+  AsciiBody(const std::string& path, const std::string& data, const PlyHeader& h)
+      : path_(path),
+        p_(data.data() + h.body),
+        end_(data.data() + data.size()),
+        line_(h.lines + 1) {}
+
+  /// The next word, false at the end of the data.
+  bool next(const char*& b, const char*& e) {
+    while (p_ < end_ && (is_space(*p_) || *p_ == '\n')) {
+      if (*p_ == '\n') ++line_;
+      ++p_;
     }
-    ++element_line;
+    if (p_ == end_) return false;
+    b = p_;
+    while (p_ < end_ && !is_space(*p_) && *p_ != '\n') ++p_;
+    e = p_;
+    return true;
   }
+  int line() const { return line_; }
+
+  /// The word [b, e) as a number; any other word is an error.
+  double number(const char* b, const char* e) const {
+    double x = 0.0;
+    const char* p = b;
+    if (!parse_double(p, e, x) || p != e)
+      fail(ErrorCode::parse, path_,
+           "line " + std::to_string(line_) + ": " + quote_token(b, e) +
+               " is not a finite number (ascii PLY body)");
+    return x;
+  }
+  /// The word [b, e) as an integer (a count or an index).
+  long long integer(const char* b, const char* e) const {
+    long long n = 0;
+    const char* p = b;
+    if (!parse_int(p, e, n) || p != e) {
+      number(b, e);  // not a number at all: that error
+      fail(ErrorCode::parse, path_,
+           "line " + std::to_string(line_) + ": " + quote_token(b, e) +
+               " is not an integer (ascii PLY body)");
+    }
+    return n;
+  }
+
+ private:
+  const std::string& path_;
+  const char* p_;
+  const char* end_;
+  int line_;
+};
+
+/// A scalar of a binary body, in the file's byte order.
+double binary_value(const char* p, PlyType t, bool big) {
+  unsigned char bytes[8];
+  const std::size_t n = type_size(t);
+  for (std::size_t i = 0; i < n; ++i) bytes[i] = static_cast<unsigned char>(p[big ? n - 1 - i : i]);
+  static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the binary PLY reader assumes it");
+  switch (t) {
+    case PlyType::int8:
+      return static_cast<double>(static_cast<std::int8_t>(bytes[0]));
+    case PlyType::uint8:
+      return static_cast<double>(bytes[0]);
+    case PlyType::int16: {
+      std::int16_t v;
+      std::memcpy(&v, bytes, 2);
+      return v;
+    }
+    case PlyType::uint16: {
+      std::uint16_t v;
+      std::memcpy(&v, bytes, 2);
+      return v;
+    }
+    case PlyType::int32: {
+      std::int32_t v;
+      std::memcpy(&v, bytes, 4);
+      return v;
+    }
+    case PlyType::uint32: {
+      std::uint32_t v;
+      std::memcpy(&v, bytes, 4);
+      return v;
+    }
+    case PlyType::float32: {
+      float v;
+      std::memcpy(&v, bytes, 4);
+      return static_cast<double>(v);
+    }
+    case PlyType::float64: {
+      double v;
+      std::memcpy(&v, bytes, 8);
+      return v;
+    }
+  }
+  return 0.0;
 }
 
-/// OpenMesh's binary PLY reader does not check its reads: on a file that ends early it goes on
-/// with values it never read (valgrind: branches on uninitialised memory), so what it returns
-/// depends on the memory it had. Walk the body first: every element record, its scalar
-/// properties by size and its lists by their counts, must lie inside the file. A property of a
-/// type PLY does not define stops the walk (OpenMesh's reader then decides, as before).
-void check_binary_ply_body(const std::string& path, const std::string& data, const PlyHeader& h) {
-  const bool big = h.format == "binary_big_endian";
+/// What the body walk keeps: which element is which, and where x, y, z and the face list are.
+struct Layout {
+  const PlyElement* vertex = nullptr;
+  const PlyElement* face = nullptr;
+  int xyz[3] = {-1, -1, -1};
+  int corners = -1;  ///< the face element's vertex_indices (or vertex_index) list
+};
+
+Layout layout(const std::string& path, const PlyHeader& h) {
+  Layout l;
+  l.vertex = h.element("vertex");
+  l.face = h.element("face");
+  if (l.vertex) {
+    const char* names[] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k) l.xyz[k] = l.vertex->find(names[k], false);
+  }
+  if (h.count("vertex") > 0 && (l.xyz[0] < 0 || l.xyz[1] < 0 || l.xyz[2] < 0))
+    fail(ErrorCode::parse, path, "PLY vertex element has no x, y and z properties");
+  if (l.face) {
+    l.corners = l.face->find("vertex_indices", true);
+    if (l.corners < 0) l.corners = l.face->find("vertex_index", true);
+  }
+  if (h.count("face") > 0) {
+    if (l.corners < 0)
+      fail(ErrorCode::parse, path, "PLY face element has no 'vertex_indices' list property");
+    if (!is_integer(l.face->properties[std::size_t(l.corners)].type))
+      fail(ErrorCode::parse, path,
+           "PLY face list '" + l.face->properties[std::size_t(l.corners)].name +
+               "' does not hold integers");
+  }
+  return l;
+}
+
+/// Appends one corner index to the soup, or fails for a value no vertex can have.
+void add_corner(const std::string& path, Soup& soup, std::size_t face, long long index,
+                std::uint64_t vertices) {
+  if (index < 0)
+    fail(ErrorCode::invalid_input, path,
+         "face " + std::to_string(face) + " has a negative vertex index " + std::to_string(index));
+  if (static_cast<unsigned long long>(index) >= vertices || index > std::numeric_limits<int>::max())
+    fail(ErrorCode::invalid_input, path,
+         "face " + std::to_string(face) + " references vertex " + std::to_string(index) +
+             " but the file has only " + std::to_string(vertices) + " vertices");
+  soup.face_indices.push_back(static_cast<int>(index));
+}
+
+/// A `float` property holds the float nearest the written number (+-inf beyond float's range).
+double as_float(double x) {
+  if (!(std::fabs(x) <= double(std::numeric_limits<float>::max())))
+    return std::isnan(x) ? x : std::copysign(std::numeric_limits<double>::infinity(), x);
+  return double(static_cast<float>(x));
+}
+
+Soup read_ascii(const std::string& path, const std::string& data, const PlyHeader& h,
+                const Layout& l) {
+  Soup soup;
+  AsciiBody body(path, data, h);
+  const std::uint64_t nv = h.count("vertex"), nf = h.count("face");
+  auto truncated = [&]() {
+    fail(ErrorCode::parse, path,
+         "truncated PLY file: header declares " + std::to_string(nv) + " vertices and " +
+             std::to_string(nf) + " faces, read " + std::to_string(soup.n_vertices()) +
+             " vertices and " + std::to_string(soup.n_faces()) + " faces");
+  };
+  const char *b, *e;
+  for (const PlyElement& el : h.elements) {
+    if (el.properties.empty()) continue;  // records of no values: nothing to read, any count
+    const bool is_vertex = &el == l.vertex, is_face = &el == l.face;
+    for (std::uint64_t r = 0; r < el.count; ++r) {
+      Vec3 point(0, 0, 0);
+      for (std::size_t i = 0; i < el.properties.size(); ++i) {
+        const PlyProperty& p = el.properties[i];
+        if (!body.next(b, e)) truncated();
+        if (!p.list) {
+          const double x = body.number(b, e);
+          if (is_vertex)
+            for (int k = 0; k < 3; ++k)
+              if (int(i) == l.xyz[k]) {
+                point[k] = p.type == PlyType::float32 ? as_float(x) : x;
+                if (!std::isfinite(point[k]))
+                  fail(ErrorCode::invalid_input, path,
+                       non_finite_message(soup.n_vertices(), body.line()));
+              }
+          continue;
+        }
+        const long long n = body.integer(b, e);
+        if (n < 0)
+          fail(ErrorCode::parse, path,
+               "line " + std::to_string(body.line()) + ": a list of " + std::to_string(n) +
+                   " items (ascii PLY body)");
+        const bool corners = is_face && int(i) == l.corners;
+        for (long long k = 0; k < n; ++k) {
+          if (!body.next(b, e)) truncated();
+          if (corners)
+            add_corner(path, soup, soup.n_faces(), body.integer(b, e), nv);
+          else
+            body.number(b, e);
+        }
+      }
+      if (is_vertex) soup.points.push_back(point);
+      if (is_face) soup.face_offsets.push_back(static_cast<int>(soup.face_indices.size()));
+    }
+  }
+  return soup;
+}
+
+Soup read_binary(const std::string& path, const std::string& data, const PlyHeader& h,
+                 const Layout& l) {
+  Soup soup;
+  const bool big = h.format == PlyHeader::Format::big_endian;
+  const std::uint64_t nv = h.count("vertex");
+  const char* const base = data.data();
   const std::size_t size = data.size();
   std::size_t at = h.body;
-  auto truncated = [&](const PlyHeader::Element& el, long long record) {
+  auto truncated = [&](const PlyElement& el, std::uint64_t record) {
     fail(ErrorCode::parse, path,
          "cannot parse PLY file (truncated or malformed): the binary body ends in element '" +
              el.name + "' " + std::to_string(record) + " of " + std::to_string(el.count));
   };
-  auto read_count = [&](int bytes) {  // an unsigned or signed count; only its size matters here
-    std::uint64_t v = 0;
-    for (int i = 0; i < bytes; ++i) {
-      const auto byte = static_cast<unsigned char>(data[at + (big ? i : bytes - 1 - i)]);
-      v = (v << 8) | byte;
-    }
-    return v;
-  };
-  for (const PlyHeader::Element& el : h.elements) {
-    if (el.properties.empty()) continue;
-    std::size_t fixed = 0;  // bytes of a record without lists
+  for (const PlyElement& el : h.elements) {
+    if (el.properties.empty()) continue;  // records of no bytes: nothing to read, any count
+    const bool is_vertex = &el == l.vertex, is_face = &el == l.face;
+    std::size_t fixed = 0;  // bytes of a record, when it has no lists
     bool lists = false;
-    for (const auto& [count_bytes, item_bytes] : el.sizes) {
-      if (count_bytes < 0 || item_bytes < 0) return;
-      if (count_bytes > 0)
-        lists = true;
-      else
-        fixed += static_cast<std::size_t>(item_bytes);
+    for (const PlyProperty& p : el.properties) {
+      lists = lists || p.list;
+      fixed += p.list ? 0 : type_size(p.type);
     }
-    if (!lists) {
-      const std::size_t left = size - at;
-      if (static_cast<unsigned long long>(el.count) > left / fixed)
-        truncated(el, static_cast<long long>(left / fixed));
+    if (!lists && el.count > (size - at) / fixed) truncated(el, (size - at) / fixed);
+    if (!lists && !is_vertex) {  // nothing to keep: skip it whole
       at += static_cast<std::size_t>(el.count) * fixed;
       continue;
     }
-    for (long long record = 0; record < el.count; ++record)
-      for (const auto& [count_bytes, item_bytes] : el.sizes) {
-        if (count_bytes == 0) {
-          if (size - at < static_cast<std::size_t>(item_bytes)) truncated(el, record);
-          at += static_cast<std::size_t>(item_bytes);
+    for (std::uint64_t r = 0; r < el.count; ++r) {
+      Vec3 point(0, 0, 0);
+      for (std::size_t i = 0; i < el.properties.size(); ++i) {
+        const PlyProperty& p = el.properties[i];
+        if (!p.list) {
+          const std::size_t s = type_size(p.type);
+          if (size - at < s) truncated(el, r);
+          if (is_vertex)
+            for (int k = 0; k < 3; ++k)
+              if (int(i) == l.xyz[k]) point[k] = binary_value(base + at, p.type, big);
+          at += s;
           continue;
         }
-        if (size - at < static_cast<std::size_t>(count_bytes)) truncated(el, record);
-        const std::uint64_t n = read_count(count_bytes);
-        at += static_cast<std::size_t>(count_bytes);
-        if (n > (size - at) / static_cast<std::size_t>(item_bytes)) truncated(el, record);
-        at += static_cast<std::size_t>(n) * static_cast<std::size_t>(item_bytes);
+        const std::size_t cs = type_size(p.count_type), s = type_size(p.type);
+        if (size - at < cs) truncated(el, r);
+        const double n = binary_value(base + at, p.count_type, big);
+        at += cs;
+        if (n < 0.0)
+          fail(ErrorCode::parse, path,
+               "cannot parse PLY file (truncated or malformed): element '" + el.name + "' " +
+                   std::to_string(r) + " has a list of " +
+                   std::to_string(static_cast<long long>(n)) + " items");
+        if (n > static_cast<double>((size - at) / s)) truncated(el, r);
+        const std::size_t items = static_cast<std::size_t>(n);
+        if (is_face && int(i) == l.corners)
+          for (std::size_t k = 0; k < items; ++k)
+            add_corner(path, soup, soup.n_faces(),
+                       static_cast<long long>(binary_value(base + at + k * s, p.type, big)), nv);
+        at += items * s;
       }
+      if (is_vertex) soup.points.push_back(point);
+      if (is_face) soup.face_offsets.push_back(static_cast<int>(soup.face_indices.size()));
+    }
   }
+  return soup;
 }
 
 }  // namespace
 
 Soup read_ply(const std::string& path, const std::string& data) {
-  const PlyHeader header = parse_ply_header(path, data);
-  const long long nv = header.count("vertex"), nf = header.count("face");
-  // What OpenMesh's reader needs, checked here for a clear message (otherwise it fails with
-  // "Only vertex dimension 3 is supported" or silently reads no faces at all).
-  auto has = [](const PlyHeader::Element* e, const std::string& property) {
-    return e &&
-           std::find(e->properties.begin(), e->properties.end(), property) != e->properties.end();
-  };
-  const PlyHeader::Element* vertex = header.element("vertex");
-  if (nv > 0 && !(has(vertex, "x") && has(vertex, "y") && has(vertex, "z")))
-    fail(ErrorCode::parse, path, "PLY vertex element has no x, y and z properties");
-  const PlyHeader::Element* face = header.element("face");
-  if (nf > 0 && !has(face, "list:vertex_indices") && !has(face, "list:vertex_index"))
-    fail(ErrorCode::parse, path, "PLY face element has no 'vertex_indices' list property");
-  if (header.format == "ascii")
-    check_ascii_ply_body(path, data, header);
-  else
-    check_binary_ply_body(path, data, header);
-
-  Soup soup;
-  SoupImporter importer(soup, static_cast<std::size_t>(nv), static_cast<std::size_t>(nf));
-  OpenMesh::IO::Options options;
-  bool ok;
-  std::string messages;
-  {
-    OpenMeshLogCapture capture;
-    std::istringstream in(data, std::ios::in | std::ios::binary);
-    ok = OpenMesh::IO::IOManager().read(in, ".ply", importer, options);
-    messages = capture.text();
-  }
-  if (!ok)
-    fail(ErrorCode::parse, path,
-         "cannot parse PLY file (truncated or malformed)" +
-             (messages.empty() ? std::string() : ": " + messages));
-  if (importer.overflow() || importer.vertex_calls() != static_cast<std::size_t>(nv) ||
-      importer.face_calls() != static_cast<std::size_t>(nf))
-    fail(ErrorCode::parse, path,
-         "truncated PLY file: header declares " + std::to_string(nv) + " vertices and " +
-             std::to_string(nf) + " faces, read " + std::to_string(importer.vertex_calls()) +
-             " vertices and " + std::to_string(importer.face_calls()) + " faces");
-  return soup;
+  const PlyHeader header = parse_header(path, data);
+  const Layout l = layout(path, header);
+  return header.format == PlyHeader::Format::ascii ? read_ascii(path, data, header, l)
+                                                   : read_binary(path, data, header, l);
 }
 
 }  // namespace diskify::io_detail

@@ -1,18 +1,14 @@
 // Reading polygon soups from OBJ / OFF / PLY / STL: the choice of parser by extension, and the
 // checks made for every format after parsing. The parsers have a file each.
 //
-// Which parser reads which format, and why (measured on OpenMesh 9.0, Debian 12):
-//
-//  * PLY (ascii and binary, any endianness, extra elements): OpenMesh's PLY reader, through a
-//    recording importer, with our own checks of the header counts and the body around it
-//    (ply.cpp).
-//
-//  * OBJ, ascii OFF and STL: our own parsers (obj.cpp, off.cpp, stl.cpp), because OpenMesh's
-//    readers change the data for these formats, which read_soup's contract forbids: they drop
-//    vertices or faces, repeat faces of a truncated file or read an empty mesh without an error,
-//    and read coordinates as float (each file lists what was measured for its format). Our
-//    parsers read coordinates as double, keep every face verbatim (validated indices) and give
-//    one-line errors naming the file, the line and the cause.
+// Which parser reads which format, and why (measured on OpenMesh 9.0, Debian 12): our own
+// parsers for all four (obj.cpp, off.cpp, ply.cpp, stl.cpp), because OpenMesh's readers change
+// the data, which read_soup's contract forbids: they drop vertices or faces, repeat faces of a
+// truncated file or read an empty mesh without an error, read coordinates as float, and (PLY)
+// misread layouts they do not know or allocate without bound on a hostile count (each file lists
+// what was measured for its format). Our parsers read coordinates as double (PLY: as the
+// property's declared type), keep every face verbatim (validated indices) and give one-line
+// errors naming the file, the line and the cause.
 
 #include "diskify/io.hpp"
 
