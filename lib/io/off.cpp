@@ -63,10 +63,13 @@ Soup read_off(const std::string& path, const std::string& data) {
   if (p == q && !next_content(p, q))
     fail(ErrorCode::parse, path, "truncated OFF file (no vertex and face counts)");
   long long nv = -1, nf = -1;
-  if (!parse_int(p, q, nv) || !parse_int(p = skip_blanks(p, q), q, nf) || nv < 0 || nf < 0 ||
-      nv > std::numeric_limits<int>::max() || nf > std::numeric_limits<int>::max())
+  if (!parse_int(p, q, nv) || !parse_int(p = skip_blanks(p, q), q, nf) || nv < 0 || nf < 0)
     fail(ErrorCode::parse, path,
          "line " + std::to_string(lines.line()) + ": malformed OFF counts (expected 'nV nF nE')");
+  if (nv > std::numeric_limits<int>::max() || nf > std::numeric_limits<int>::max())
+    fail(ErrorCode::parse, path,
+         "line " + std::to_string(lines.line()) + ": OFF counts " + std::to_string(nv) + " " +
+             std::to_string(nf) + " exceed " + std::to_string(std::numeric_limits<int>::max()));
 
   Soup soup;
   // Never reserve blindly from header counts: a vertex line takes at least 6 bytes.
