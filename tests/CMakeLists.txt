@@ -18,9 +18,10 @@ add_executable(diskify_tests
   test_plot.cpp
   test_squeeze.cpp
   test_atlas.cpp
+  test_fuzz_regressions.cpp
 )
 target_link_libraries(diskify_tests PRIVATE diskify::diskify diskify_tools_common doctest::doctest TinyGLTF::TinyGLTF ${DISKIFY_STB_LIBRARY})
-target_include_directories(diskify_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(diskify_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz)
 diskify_set_warnings(diskify_tests)
 target_compile_definitions(diskify_tests PRIVATE
   DISKIFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
