@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages Diskify needs to build, test and run.
+# Installs the Debian 12 packages Diskify needs to build, test and run (clang-14 with its
+# sanitizer and libFuzzer runtimes, libclang-rt-14-dev, and llvm-14's symbolizer for the fuzz
+# targets of scripts/fuzz.sh).
 # Usage: sudo scripts/install-deps.sh   (as root, no sudo needed)
 set -euo pipefail
 packages=(
@@ -7,6 +9,7 @@ packages=(
   libopenmesh-dev libeigen3-dev libboost-graph-dev
   doctest-dev libcli11-dev nlohmann-json3-dev
   libtinygltf-dev libstb-dev
+  clang-14 libclang-rt-14-dev llvm-14
 )
 missing=()
 for p in "${packages[@]}"; do
