@@ -63,6 +63,29 @@ inline std::string check_reader(const std::string& data, const std::string& form
   }
 }
 
+/// read_uv_obj on one input: a mesh whose triangles index its points and whose corners index
+/// its uvs (or are -1), or a clear diskify::Error.
+inline std::string check_uv_reader(const std::string& data) {
+  const std::string name = "fuzz.obj";
+  try {
+    const diskify::UvMesh m = diskify::read_uv_obj_from_memory(data, name);
+    if (m.uv_triangles.size() != m.triangles.size() || m.region.size() != m.triangles.size())
+      return "UvMesh arrays of different lengths";
+    for (std::size_t t = 0; t < m.triangles.size(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        const int v = m.triangles[t][std::size_t(k)], u = m.uv_triangles[t][std::size_t(k)];
+        if (v < 0 || std::size_t(v) >= m.points.size()) return "vertex index out of range";
+        if (u < -1 || (u >= 0 && std::size_t(u) >= m.uvs.size())) return "uv index out of range";
+      }
+    for (const auto& p : m.points)
+      if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+        return "non-finite coordinate";
+    return "";
+  } catch (const diskify::Error& e) {
+    return check_error_message(e, name);
+  }
+}
+
 /// The pipeline input: the first byte picks the format (bits 0-1: obj off ply stl), the
 /// pipeline (bit 2), the method (bits 3-5, modulo 5) and the boundary (bits 6-7); the second the
 /// packer (bits 0-1: grid skyline horizon horizon), its resolution (bits 2-3: 32 << n texels, so

@@ -1,4 +1,5 @@
-// libFuzzer target: the OBJ reader on arbitrary bytes (fuzz_checks.hpp says what is checked).
+// libFuzzer target: the OBJ readers (read_soup's and read_uv_obj's) on arbitrary bytes
+// (fuzz_checks.hpp says what is checked).
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -9,7 +10,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
-  const std::string broken = diskify_fuzz::check_reader(bytes, "obj");
+  std::string broken = diskify_fuzz::check_reader(bytes, "obj");
+  if (broken.empty()) broken = diskify_fuzz::check_uv_reader(bytes);
   if (!broken.empty()) {
     std::fprintf(stderr, "fuzz_obj: %s\n", broken.c_str());
     std::abort();

@@ -98,11 +98,13 @@ TEST_CASE("fuzz regressions: every input the fuzzers found keeps their checks") 
     for (const auto& f : files) {
       CAPTURE(f.string());
       const std::string bytes = slurp(f);
-      const std::string broken =
+      std::string broken =
           std::string(target) == "pipeline"
               ? diskify_fuzz::check_pipeline(reinterpret_cast<const std::uint8_t*>(bytes.data()),
                                              bytes.size(), scratch.string())
               : diskify_fuzz::check_reader(bytes, target);
+      if (std::string(target) == "obj" && broken.empty())
+        broken = diskify_fuzz::check_uv_reader(bytes);
       CHECK(broken == "");
       ++inputs;
     }

@@ -488,6 +488,9 @@ TEST_CASE("io: content errors name the file and the cause") {
   // Indices.
   expect_error(dir.write("range.obj", tri + "f 1 2 999\n"), ErrorCode::invalid_input,
                "face 0 (line 4) references vertex 999 but the file has only 3 vertices");
+  // The largest index that fits an int (fuzz_obj: its message overflowed).
+  expect_error(dir.write("max.obj", tri + "f 1 2 2147483648\n"), ErrorCode::invalid_input,
+               "references vertex 2147483648 but the file has only 3 vertices");
   expect_error(dir.write("zero.obj", tri + "f 0 1 2\n"), ErrorCode::invalid_input,
                "vertex index 0");
   expect_error(dir.write("rel.obj", tri + "f -1 -2 -4\n"), ErrorCode::invalid_input,

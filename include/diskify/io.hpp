@@ -75,6 +75,9 @@ struct UvMesh {
 /// `vt` or face, a non-finite vertex coordinate, index 0 or an out-of-range index.
 UvMesh read_uv_obj(const std::string& path);
 
+/// read_uv_obj on an OBJ held in memory; `name` stands for the path in error messages.
+UvMesh read_uv_obj_from_memory(const std::string& data, const std::string& name = "<memory>");
+
 /// Builds the UvMesh of a result (see write_uv_obj for how corners are mapped). Skipped input
 /// faces get every corner on one extra UV (0, 0), appended last when needed.
 UvMesh make_uv_mesh(const Soup& soup, Mesh& mesh, const std::vector<int>& first_triangle);

@@ -160,7 +160,8 @@ Soup read_obj(const std::string& path, const std::string& data, ObjTexcoords* te
       if (soup.face(f)[k] >= n)
         fail(ErrorCode::invalid_input, path,
              "face " + std::to_string(f) + " (line " + std::to_string(face_line[f]) +
-                 ") references vertex " + std::to_string(soup.face(f)[k] + 1) +
+                 ") references vertex " +
+                 std::to_string(static_cast<long long>(soup.face(f)[k]) + 1) +
                  " but the file has only " + std::to_string(n) + " vertices");
   if (tex) {
     const long long n_uv = static_cast<long long>(tex->uvs.size());
@@ -168,8 +169,8 @@ Soup read_obj(const std::string& path, const std::string& data, ObjTexcoords* te
       if (tex->corner_uv[c] >= n_uv)
         fail(ErrorCode::invalid_input, path,
              "line " + std::to_string(tex->uv_line[c]) + ": a face references texture coordinate " +
-                 std::to_string(tex->corner_uv[c] + 1) + " but the file has only " +
-                 std::to_string(n_uv) + " 'vt' lines");
+                 std::to_string(static_cast<long long>(tex->corner_uv[c]) + 1) +
+                 " but the file has only " + std::to_string(n_uv) + " 'vt' lines");
   }
   return soup;
 }

@@ -125,9 +125,12 @@ UvMesh read_uv_obj(const std::string& path) {
     fail(ErrorCode::io, path,
          "unsupported format '" + fs::path(path).extension().string() +
              "' for a UV mesh (expected .obj)");
-  const std::string data = read_file(path);
+  return read_uv_obj_from_memory(read_file(path), path);
+}
+
+UvMesh read_uv_obj_from_memory(const std::string& data, const std::string& name) {
   ObjTexcoords tex;
-  Soup soup = read_obj(path, data, &tex);
+  Soup soup = read_obj(name, data, &tex);
   UvMesh out;
   out.points = std::move(soup.points);
   out.uvs = std::move(tex.uvs);
