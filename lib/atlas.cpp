@@ -5,7 +5,9 @@
 
 #include "diskify/atlas.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "diskify/error.hpp"
 
@@ -30,6 +32,30 @@ class StageTimer {
   std::chrono::steady_clock::time_point begin_;
 };
 
+/// 1, or the power of two that brings the largest coordinate magnitude m of the vertices that
+/// faces use into [1, 2) when m is beyond 2^64 or below 2^-64: squared lengths of coordinates
+/// near 1e154 overflow, and areas of coordinates near 1e-154 underflow (found by fuzz_pipeline:
+/// a torus at 1e300 failed with "non-finite boundary length", one at 1e-300 came out as 192
+/// degenerate faces in 180 charts). Scaling by a power of two is exact.
+double extreme_scale(const Soup& soup) {
+  double m = 0.0;
+  for (const int v : soup.face_indices)
+    if (v >= 0 && static_cast<std::size_t>(v) < soup.points.size())
+      for (int k = 0; k < 3; ++k) m = std::max(m, std::fabs(soup.points[std::size_t(v)][k]));
+  if (!(m > 0.0) || !std::isfinite(m) || (m < 0x1p64 && m > 0x1p-64)) return 1.0;
+  return std::ldexp(1.0, -std::ilogb(m));
+}
+
+/// Gives the mesh and the lengths and areas of the result back in the input's units.
+void unscale(AtlasResult& result, double scale) {
+  Mesh& mesh = result.repaired.mesh;
+  for (auto v : mesh.vertices()) mesh.set_point(v, mesh.point(v) / scale);
+  result.cut.area /= scale * scale;
+  result.cut.graph.cut_length /= scale;
+  for (BoundarySegment& s : result.cut.graph.segments) s.length /= scale;
+  result.packing.scale *= scale;
+}
+
 }  // namespace
 
 const char* to_string(Pipeline pipeline) {
@@ -51,11 +77,25 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
   auto stage = [&](const char* name) {
     if (options.progress) options.progress(name);
   };
+  const double scale = extreme_scale(soup);
   {
     stage("repair");
     StageTimer timer(result.seconds, "repair");
-    repair(soup, result.repaired);  // in place: no copy of the mesh
+    if (scale == 1.0) {
+      repair(soup, result.repaired);  // in place: no copy of the mesh
+    } else {
+      Soup scaled = soup;
+      for (Vec3& p : scaled.points) p *= scale;
+      repair(scaled, result.repaired);
+    }
   }
+  struct Unscale {  // on every return, and when a stage throws
+    AtlasResult& result;
+    double scale;
+    ~Unscale() {
+      if (scale != 1.0) unscale(result, scale);
+    }
+  } unscale_on_return{result, scale};
   Mesh& mesh = result.repaired.mesh;
   CutOptions cut_options = options.cut;
   cut_options.segment.progress = options.progress;

@@ -46,11 +46,17 @@ for t in "${targets[@]}"; do
   done
   echo "fuzz.sh: fuzz_$t for $seconds s"
   log="$build/fuzz_$t.log"
+  start=$(date +%s)
   if "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -malloc_limit_mb=512 -dict=fuzz/diskify.dict -print_final_stats=1 \
     -artifact_prefix="$build/crashes/$t/" "$corpus/$t" "${seeds[@]}" > "$log" 2>&1; then
     grep -E "^stat::number_of_executed_units|^stat::new_units_added|^#[0-9]+.*DONE" "$log" |
       sed "s/^/fuzz.sh:   /" || true
+    # One line per run in $build/fuzz-stats.tsv: target, seconds, executions, inputs kept.
+    runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
+    kept=$(find "$corpus/$t" -type f | wc -l)
+    printf '%s\t%s\t%s\t%s\n' "$t" "$(($(date +%s) - start))" "${runs:-0}" "$kept" \
+      >> "$build/fuzz-stats.tsv"
   else
     status=1
     echo "fuzz.sh: fuzz_$t FAILED; the input is in $build/crashes/$t/, the log in $log:"

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "fuzz_checks.hpp"
 
 namespace fs = std::filesystem;
@@ -195,4 +196,49 @@ TEST_CASE("readers: headers that declare billions of elements fail fast, allocat
   CHECK(diskify::read_soup(empty_records.string()).n_faces() == 1);
   std::string err;
   CHECK(run_limited(empty_records, dir, err) == 0);
+}
+
+TEST_CASE("make_atlas: a mesh at 2^400 or 2^-400 gets the atlas of the same mesh at unit scale") {
+  // fuzz_pipeline: a double PLY at 1e300 failed ("non-finite boundary length"); at 1e-300 every
+  // face was degenerate. Both now compute on the mesh scaled into [1, 2) by a power of two, which
+  // is exact: the torus at 2^400, at 2^-400 and at 1/2 (largest coordinate 1.35, not scaled)
+  // give the same atlas.
+  const diskify::Soup torus = fixtures::torus(12, 6);
+  auto scaled = [&](double s) {
+    diskify::Soup out = torus;
+    for (auto& p : out.points) p *= s;
+    return out;
+  };
+  for (const auto pipeline : {diskify::Pipeline::segment, diskify::Pipeline::cut}) {
+    CAPTURE(diskify::to_string(pipeline));
+    diskify::AtlasOptions options;
+    options.pipeline = pipeline;
+    const diskify::Soup half = scaled(0.5), huge = scaled(0x1p400), tiny = scaled(0x1p-400);
+    diskify::AtlasResult at_half, at_huge, at_tiny;
+    diskify::make_atlas(half, options, at_half);
+    diskify::make_atlas(huge, options, at_huge);
+    diskify::make_atlas(tiny, options, at_tiny);
+    const diskify::UvMesh a = diskify::atlas_uv_mesh(half, at_half);
+    const diskify::UvMesh b = diskify::atlas_uv_mesh(huge, at_huge);
+    const diskify::UvMesh c = diskify::atlas_uv_mesh(tiny, at_tiny);
+    REQUIRE(!a.uvs.empty());
+    CHECK(b.uvs == a.uvs);
+    CHECK(c.uvs == a.uvs);
+    CHECK(b.uv_triangles == a.uv_triangles);
+    CHECK(c.uv_triangles == a.uv_triangles);
+    CHECK(at_huge.repaired.report.degenerate_faces == 0);
+    CHECK(at_tiny.repaired.report.degenerate_faces == 0);
+    CHECK(at_tiny.segmentation.regions == at_half.segmentation.regions);
+    // Given back in the input's units: the mesh, lengths, areas, the packing scale.
+    const auto& mesh = at_huge.repaired.mesh;
+    const auto origin = diskify::vertex_origin(const_cast<diskify::Mesh&>(mesh));
+    bool same_points = true;
+    for (auto v : mesh.vertices())
+      same_points = same_points && mesh.point(v) == huge.points[std::size_t(origin[v])];
+    CHECK(same_points);
+    CHECK(at_huge.cut.area == at_half.cut.area * 0x1p802);
+    CHECK(at_huge.cut.graph.cut_length == at_half.cut.graph.cut_length * 0x1p401);
+    CHECK(at_tiny.packing.scale == at_half.packing.scale * 0x1p399);
+    CHECK(diskify_fuzz::check_atlas(at_huge) == "");
+  }
 }

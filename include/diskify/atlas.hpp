@@ -71,6 +71,10 @@ struct AtlasResult {
 /// mesh's charts are disks with UVs in [0,1]^2 (when options.unwrap). If the requested packer
 /// cannot fit the charts, the grid packing is used and result.pack_fallback says why. Throws
 /// diskify::Error for unusable input (no face survives repair) and invalid options.
+/// Coordinates beyond 2^64 (or all below 2^-64) in magnitude, whose squared lengths would
+/// overflow (or areas underflow), are computed on scaled by a power of two (exact) that brings
+/// the largest into [1, 2); the mesh, the cut's lengths and area and the packing scale are given
+/// back in the input's units.
 void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& result);
 
 /// The result as the output files hold it: the input's vertices and faces (polygons as fan
