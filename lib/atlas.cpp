@@ -32,28 +32,33 @@ class StageTimer {
   std::chrono::steady_clock::time_point begin_;
 };
 
-/// 1, or the power of two that brings the largest coordinate magnitude m of the vertices that
-/// faces use into [1, 2) when m is beyond 2^64 or below 2^-64: squared lengths of coordinates
-/// near 1e154 overflow, and areas of coordinates near 1e-154 underflow (found by fuzz_pipeline:
-/// a torus at 1e300 failed with "non-finite boundary length", one at 1e-300 came out as 192
-/// degenerate faces in 180 charts). Scaling by a power of two is exact.
-double extreme_scale(const Soup& soup) {
+/// 0, or the exponent e such that 2^e brings the largest coordinate magnitude m of the vertices
+/// that faces use into [1, 2), when m is beyond 2^64 or below 2^-64: squared lengths of
+/// coordinates near 1e154 overflow, and areas of coordinates near 1e-154 underflow (found by
+/// fuzz_pipeline: a torus at 1e300 failed with "non-finite boundary length", one at 1e-300 came
+/// out as 192 degenerate faces in 180 charts). Scaling by a power of two is exact. (An exponent,
+/// not a factor: for subnormal coordinates 2^e is beyond double's range.)
+int extreme_exponent(const Soup& soup) {
   double m = 0.0;
   for (const int v : soup.face_indices)
     if (v >= 0 && static_cast<std::size_t>(v) < soup.points.size())
       for (int k = 0; k < 3; ++k) m = std::max(m, std::fabs(soup.points[std::size_t(v)][k]));
-  if (!(m > 0.0) || !std::isfinite(m) || (m < 0x1p64 && m > 0x1p-64)) return 1.0;
-  return std::ldexp(1.0, -std::ilogb(m));
+  if (!(m > 0.0) || !std::isfinite(m) || (m < 0x1p64 && m > 0x1p-64)) return 0;
+  return -std::ilogb(m);
+}
+
+Vec3 scaled(const Vec3& p, int e) {
+  return Vec3(std::ldexp(p[0], e), std::ldexp(p[1], e), std::ldexp(p[2], e));
 }
 
 /// Gives the mesh and the lengths and areas of the result back in the input's units.
-void unscale(AtlasResult& result, double scale) {
+void unscale(AtlasResult& result, int e) {
   Mesh& mesh = result.repaired.mesh;
-  for (auto v : mesh.vertices()) mesh.set_point(v, mesh.point(v) / scale);
-  result.cut.area /= scale * scale;
-  result.cut.graph.cut_length /= scale;
-  for (BoundarySegment& s : result.cut.graph.segments) s.length /= scale;
-  result.packing.scale *= scale;
+  for (auto v : mesh.vertices()) mesh.set_point(v, scaled(mesh.point(v), -e));
+  result.cut.area = std::ldexp(result.cut.area, -2 * e);
+  result.cut.graph.cut_length = std::ldexp(result.cut.graph.cut_length, -e);
+  for (BoundarySegment& s : result.cut.graph.segments) s.length = std::ldexp(s.length, -e);
+  result.packing.scale = std::ldexp(result.packing.scale, e);
 }
 
 }  // namespace
@@ -77,25 +82,25 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
   auto stage = [&](const char* name) {
     if (options.progress) options.progress(name);
   };
-  const double scale = extreme_scale(soup);
+  const int exponent = extreme_exponent(soup);
   {
     stage("repair");
     StageTimer timer(result.seconds, "repair");
-    if (scale == 1.0) {
+    if (exponent == 0) {
       repair(soup, result.repaired);  // in place: no copy of the mesh
     } else {
-      Soup scaled = soup;
-      for (Vec3& p : scaled.points) p *= scale;
-      repair(scaled, result.repaired);
+      Soup copy = soup;
+      for (Vec3& p : copy.points) p = scaled(p, exponent);
+      repair(copy, result.repaired);
     }
   }
   struct Unscale {  // on every return, and when a stage throws
     AtlasResult& result;
-    double scale;
+    int exponent;
     ~Unscale() {
-      if (scale != 1.0) unscale(result, scale);
+      if (exponent != 0) unscale(result, exponent);
     }
-  } unscale_on_return{result, scale};
+  } unscale_on_return{result, exponent};
   Mesh& mesh = result.repaired.mesh;
   CutOptions cut_options = options.cut;
   cut_options.segment.progress = options.progress;
