@@ -296,7 +296,7 @@ SqueezeResult slit_squeezed_disks(Mesh& mesh, const ParameterizeOptions& param,
   std::vector<Squeezed> flagged = squeezed_regions(mesh, options, k, &ratio, &tight);
   result.squeezed_charts = flagged.size();
   auto region = face_region(mesh);
-  std::vector<char> flagged_region, seen;
+  std::vector<char> flagged_region, seen, on_slit;
   std::vector<int> stack;
   std::vector<double> dist;
   std::vector<int> pred_edge;
@@ -309,7 +309,11 @@ SqueezeResult slit_squeezed_disks(Mesh& mesh, const ParameterizeOptions& param,
     // are boundary edges now); the slits are added.
     auto cut = edge_cut(mesh);
     std::size_t slits = 0;
-    // One slit per edge-connected group of squeezed faces, at its most squeezed face.
+    // One slit per edge-connected group of squeezed faces, at its most squeezed face. A slit ends
+    // at the boundary or at a slit of this round, so that the slits of a disk form a tree that
+    // meets its boundary once (two slits that each reached the boundary could cut a piece off:
+    // fuzz_pipeline, where two slits through one vertex cut a triangle off its disk).
+    on_slit.assign(mesh.n_vertices(), 0);
     seen.assign(mesh.n_faces(), 0);
     dist.assign(mesh.n_vertices(), 0.0);
     pred_edge.assign(mesh.n_vertices(), -1);
@@ -334,7 +338,7 @@ SqueezeResult slit_squeezed_disks(Mesh& mesh, const ParameterizeOptions& param,
       // From an interior corner of that face, the shortest edge path to the boundary.
       VertexHandle start;
       for (VertexHandle v : mesh.fv_range(FaceHandle(worst)))
-        if (!mesh.is_boundary(v)) {
+        if (!mesh.is_boundary(v) && !on_slit[v.idx()]) {
           start = v;
           break;
         }
@@ -352,7 +356,7 @@ SqueezeResult slit_squeezed_disks(Mesh& mesh, const ParameterizeOptions& param,
         queue.pop();
         if (d > dist[vi]) continue;
         const VertexHandle v(vi);
-        if (mesh.is_boundary(v)) {
+        if (mesh.is_boundary(v) || on_slit[v.idx()]) {
           end = v;
           break;
         }
@@ -368,7 +372,9 @@ SqueezeResult slit_squeezed_disks(Mesh& mesh, const ParameterizeOptions& param,
         }
       }
       if (!end.is_valid()) continue;
+      on_slit[start.idx()] = 1;
       for (VertexHandle v = end; v != start;) {
+        on_slit[v.idx()] = 1;
         const EdgeHandle e(pred_edge[v.idx()]);
         cut[e] = true;
         ++result.slit_edges;
