@@ -426,6 +426,34 @@ TEST_CASE("io: STL ascii and binary, welded by exact coordinate") {
   CHECK(faces_of(d) == Faces{{0, 1, 2}, {1, 3, 2}});
 }
 
+TEST_CASE("io: read_soup_from_memory reads what read_soup reads from a file") {
+  TempDir dir;
+  const Soup ref = fixtures::icosphere(1);
+  const std::string ply = ascii_ply(ref), obj = obj_of(ref);
+  const Soup from_file = diskify::read_soup(dir.write("m.ply", ply));
+  const Soup from_memory = diskify::read_soup_from_memory(ply, ".PLY", "m.ply");
+  CHECK(from_memory.points == from_file.points);
+  CHECK(faces_of(from_memory) == faces_of(from_file));
+  CHECK(faces_of(diskify::read_soup_from_memory(obj, "obj")) == faces_of(ref));
+  CHECK(diskify::read_uv_obj_from_memory(obj).triangles.size() == ref.n_faces());
+  // Errors name what the caller called it.
+  try {
+    diskify::read_soup_from_memory(ply.substr(0, 200), "ply", "upload #3");
+    FAIL("read");
+  } catch (const diskify::Error& e) {
+    CHECK(e.code() == ErrorCode::parse);
+    CHECK(std::string(e.what()).rfind("upload #3: ", 0) == 0);
+  }
+  try {
+    diskify::read_soup_from_memory(ply, "xyz", "cloud");
+    FAIL("read");
+  } catch (const diskify::Error& e) {
+    CHECK(e.code() == ErrorCode::invalid_option);
+    CHECK(std::string(e.what()) ==
+          "cloud: unsupported format 'xyz' (expected obj, off, ply or stl)");
+  }
+}
+
 TEST_CASE("io: every format reads the same soup") {
   TempDir dir;
   const Soup ref = fixtures::icosphere(1);  // 42 vertices, 80 triangles
