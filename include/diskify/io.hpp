@@ -2,10 +2,10 @@
 /// \file io.hpp
 /// Reading any OBJ / OFF / PLY (ascii or binary) / STL file into a raw polygon soup that records
 /// exactly what the file says (no vertex duplication, no dropped or re-split faces), and writing
-/// Diskify's results. PLY goes through OpenMesh's reader and a recording importer; OBJ, ascii
-/// OFF and STL through exact parsers of our own, because OpenMesh 9's readers change those
-/// files silently (see the comments at the top of lib/io/read.cpp and of each format's file,
-/// lib/io/obj.cpp, off.cpp, ply.cpp and stl.cpp, for what was measured).
+/// Diskify's results. Every format goes through an exact parser of our own, because OpenMesh 9's
+/// readers change those files silently or, on hostile input, exhaust memory (see the comments at
+/// the top of lib/io/read.cpp and of each format's file, lib/io/obj.cpp, off.cpp, ply.cpp and
+/// stl.cpp, for what was measured).
 
 #include <array>
 #include <cstdint>
@@ -40,6 +40,12 @@ struct Soup {
 /// truncated, has no faces, non-finite coordinates or out-of-range indices.
 Soup read_soup(const std::string& path);
 
+/// Reads a mesh held in memory exactly as read_soup reads a file with those bytes: `format` is
+/// "obj", "off", "ply" or "stl" (case-insensitive, a leading '.' allowed), `name` stands for
+/// the path in error messages. Throws diskify::Error(invalid_option) for another format.
+Soup read_soup_from_memory(const std::string& data, const std::string& format,
+                           const std::string& name = "<memory>");
+
 /// Writes `path` atomically: `write` fills a stream opened on a temporary file next to `path`,
 /// which is renamed over `path` only when `write` returns and the stream is good. On any
 /// failure the temporary is removed and diskify::Error is thrown; no partial file remains.
@@ -68,6 +74,9 @@ struct UvMesh {
 /// diskify::Error naming the file and the line for a missing or unreadable file, a malformed `v`,
 /// `vt` or face, a non-finite vertex coordinate, index 0 or an out-of-range index.
 UvMesh read_uv_obj(const std::string& path);
+
+/// read_uv_obj on an OBJ held in memory; `name` stands for the path in error messages.
+UvMesh read_uv_obj_from_memory(const std::string& data, const std::string& name = "<memory>");
 
 /// Builds the UvMesh of a result (see write_uv_obj for how corners are mapped). Skipped input
 /// faces get every corner on one extra UV (0, 0), appended last when needed.

@@ -1,18 +1,14 @@
 // Reading polygon soups from OBJ / OFF / PLY / STL: the choice of parser by extension, and the
 // checks made for every format after parsing. The parsers have a file each.
 //
-// Which parser reads which format, and why (measured on OpenMesh 9.0, Debian 12):
-//
-//  * PLY (ascii and binary, any endianness, extra elements): OpenMesh's PLY reader, through a
-//    recording importer, with our own checks of the header counts and the body around it
-//    (ply.cpp).
-//
-//  * OBJ, ascii OFF and STL: our own parsers (obj.cpp, off.cpp, stl.cpp), because OpenMesh's
-//    readers change the data for these formats, which read_soup's contract forbids: they drop
-//    vertices or faces, repeat faces of a truncated file or read an empty mesh without an error,
-//    and read coordinates as float (each file lists what was measured for its format). Our
-//    parsers read coordinates as double, keep every face verbatim (validated indices) and give
-//    one-line errors naming the file, the line and the cause.
+// Which parser reads which format, and why (measured on OpenMesh 9.0, Debian 12): our own
+// parsers for all four (obj.cpp, off.cpp, ply.cpp, stl.cpp), because OpenMesh's readers change
+// the data, which read_soup's contract forbids: they drop vertices or faces, repeat faces of a
+// truncated file or read an empty mesh without an error, read coordinates as float, and (PLY)
+// misread layouts they do not know or allocate without bound on a hostile count (each file lists
+// what was measured for its format). Our parsers read coordinates as double (PLY: as the
+// property's declared type), keep every face verbatim (validated indices) and give one-line
+// errors naming the file, the line and the cause.
 
 #include "diskify/io.hpp"
 
@@ -99,17 +95,27 @@ Soup read_soup(const std::string& path) {
     fail(ErrorCode::io, path,
          "unsupported format '" + fs::path(path).extension().string() +
              "' (expected .obj, .off, .ply or .stl)");
-  const std::string data = read_file(path);
+  return read_soup_from_memory(read_file(path), ext.substr(1), path);
+}
+
+Soup read_soup_from_memory(const std::string& data, const std::string& format,
+                           const std::string& name) {
+  std::string ext = lower(format);
+  if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
+  if (ext != "obj" && ext != "off" && ext != "ply" && ext != "stl")
+    fail(ErrorCode::invalid_option, name,
+         "unsupported format '" + format + "' (expected obj, off, ply or stl)");
+  if (data.empty()) fail(ErrorCode::parse, name, "file is empty");
   Soup soup;
-  if (ext == ".obj")
-    soup = read_obj(path, data);
-  else if (ext == ".off")
-    soup = read_off(path, data);
-  else if (ext == ".ply")
-    soup = read_ply(path, data);
+  if (ext == "obj")
+    soup = read_obj(name, data);
+  else if (ext == "off")
+    soup = read_off(name, data);
+  else if (ext == "ply")
+    soup = read_ply(name, data);
   else
-    soup = read_stl(path, data);
-  validate_soup(path, soup);
+    soup = read_stl(name, data);
+  validate_soup(name, soup);
   return soup;
 }
 
@@ -119,9 +125,12 @@ UvMesh read_uv_obj(const std::string& path) {
     fail(ErrorCode::io, path,
          "unsupported format '" + fs::path(path).extension().string() +
              "' for a UV mesh (expected .obj)");
-  const std::string data = read_file(path);
+  return read_uv_obj_from_memory(read_file(path), path);
+}
+
+UvMesh read_uv_obj_from_memory(const std::string& data, const std::string& name) {
   ObjTexcoords tex;
-  Soup soup = read_obj(path, data, &tex);
+  Soup soup = read_obj(name, data, &tex);
   UvMesh out;
   out.points = std::move(soup.points);
   out.uvs = std::move(tex.uvs);
