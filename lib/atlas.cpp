@@ -97,8 +97,8 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
   }
 }
 
-UvMesh atlas_uv_mesh(const Soup& soup, AtlasResult& result) {
-  return make_uv_mesh(soup, result.repaired.mesh, result.repaired.first_triangle);
+UvMesh atlas_uv_mesh(const Soup& soup, AtlasResult& result, bool reorient) {
+  return make_uv_mesh(soup, result.repaired.mesh, result.repaired.first_triangle, reorient);
 }
 
 }  // namespace diskify

@@ -1,26 +1,33 @@
 // Polygon soup -> manifold, consistently oriented triangle mesh.
 //
 // The construction is total: it never fails on a soup with at least one usable triangle.
-//  1. Faces with < 3 corners or a repeated index are skipped; the others are fan-triangulated
-//     (v0, v_{i+1}, v_{i+2}). Mesh face i is triangle i.
-//  2. Directed halfedges are grouped by undirected edge (one sort). Two halfedges are glued iff
-//     they run in opposite directions. A group of exactly two same-direction halfedges is a
-//     misoriented edge (left unglued). A group of > 2 halfedges is a non-manifold edge: we glue
-//     greedily and deterministically -- repeatedly take the lowest-numbered unglued halfedge
-//     (3 * triangle + slot) and glue it to the lowest-numbered unglued one running the other
-//     way, if any. For three halfedges this is the single pair (lowest halfedge, lowest opposite
-//     one); for four or more, e.g. two closed sheets touching along an edge, each sheet can keep
-//     its own seam. Everything left over becomes boundary.
+//  1. Faces are fan-triangulated (v0, v_{i+1}, v_{i+2}). A fan triangle with a repeated corner
+//     has no area and no orientation: it is dropped (counted), its face's other triangles are
+//     kept. Faces with < 3 corners, or whose fan triangles all repeat a corner, are skipped.
+//     Mesh face i is triangle i.
+//  2. Directed halfedges are grouped by undirected edge (one sort). First the orientation: the
+//     edges with exactly two halfedges tell, per pair of triangles, whether the file's windings
+//     agree; a breadth-first search over the patches of agreeing triangles reorients the
+//     minority of each connected component, and only the edges that no orientation can satisfy
+//     (a non-orientable surface) stay misoriented. Then, in the reoriented winding, two
+//     halfedges are glued iff they run in opposite directions. A group of exactly two
+//     same-direction halfedges is left unglued. A group of > 2 halfedges is a non-manifold edge:
+//     we glue greedily and deterministically -- repeatedly take the lowest-numbered unglued
+//     halfedge (3 * triangle + slot) and glue it to the lowest-numbered unglued one running the
+//     other way, if any. For three halfedges this is the single pair (lowest halfedge, lowest
+//     opposite one); for four or more, e.g. two closed sheets touching along an edge, each sheet
+//     can keep its own seam. Everything left over becomes boundary.
 //  3. The corners (triangle, slot) of one input vertex are joined across glued edges
 //     (union-find). Each corner has at most two glued edges at its vertex, so every class is a
 //     fan (a path or a cycle of triangles) and becomes one mesh vertex.
 //  4. Mesh vertices are created by (input vertex, smallest corner id), then the triangles are
-//     added in order. Should OpenMesh refuse a triangle (the fans of step 3 can still make two
-//     triangles claim the same directed edge, e.g. next to a face folded back onto its
-//     neighbour: 6 triangles in the 28 shared meshes), the triangle is detached -- its glued
-//     edges are unglued, which gives it three vertices of its own -- and the mesh is rebuilt
-//     from scratch, so mesh face index == triangle index always holds. Each round detaches at
-//     least one more triangle, so this terminates (in one extra round on every shared mesh).
+//     added in order, a reoriented one as (v0, v2, v1). Should OpenMesh refuse a triangle (the
+//     fans of step 3 can still make two triangles claim the same directed edge, e.g. next to a
+//     face folded back onto its neighbour: 6 triangles in the 28 shared meshes), the triangle
+//     is detached -- its glued edges are unglued, which gives it three vertices of its own --
+//     and the mesh is rebuilt from scratch, so mesh face index == triangle index always holds.
+//     Each round detaches at least one more triangle, so this terminates (in one extra round on
+//     every shared mesh).
 //  5. The result is verified (every face present, every vertex manifold and used) and counted.
 
 // OpenMesh's VectorT default constructor leaves its values uninitialised, and GCC 12 at -O2
@@ -43,6 +50,7 @@
 #include <numeric>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "diskify/error.hpp"
@@ -92,18 +100,6 @@ class QuietOpenMesh {
   std::streambuf* old_;
 };
 
-bool has_repeated_index(const int* idx, int d) {
-  if (d <= 16) {
-    for (int i = 0; i < d; ++i)
-      for (int j = i + 1; j < d; ++j)
-        if (idx[i] == idx[j]) return true;
-    return false;
-  }
-  std::vector<int> s(idx, idx + d);
-  std::sort(s.begin(), s.end());
-  return std::adjacent_find(s.begin(), s.end()) != s.end();
-}
-
 }  // namespace
 
 RepairResult repair(const Soup& soup) {
@@ -120,7 +116,7 @@ void repair(const Soup& soup, RepairResult& result) {
   rep.input_faces = n_in_faces;
   result.first_triangle.assign(n_in_faces, -1);
 
-  // 1. Triangles.
+  // 1. Triangles: the fan triangles with three distinct corners.
   std::vector<std::array<int, 3>> tris;
   std::vector<int> tri_face;
   tris.reserve(soup.face_indices.size() / 3 + 1);
@@ -138,23 +134,30 @@ void repair(const Soup& soup, RepairResult& result) {
       ++rep.skipped_small_faces;
       continue;
     }
-    if (has_repeated_index(idx, d)) {
+    const std::size_t first = tris.size();
+    for (int i = 0; i + 2 < d; ++i) {
+      const int a = idx[0], b = idx[i + 1], c = idx[i + 2];
+      if (a == b || b == c || c == a) {
+        ++rep.dropped_degenerate_fan_triangles;
+        continue;
+      }
+      tris.push_back({a, b, c});
+      tri_face.push_back(static_cast<int>(f));
+    }
+    if (tris.size() == first) {
       ++rep.skipped_repeated_index_faces;
       continue;
     }
     if (d > 3) ++rep.polygons_triangulated;
-    result.first_triangle[f] = static_cast<int>(tris.size());
-    for (int i = 0; i + 2 < d; ++i) {
-      tris.push_back({idx[0], idx[i + 1], idx[i + 2]});
-      tri_face.push_back(static_cast<int>(f));
-    }
+    result.first_triangle[f] = static_cast<int>(first);
   }
   if (tris.empty())
-    throw Error(
-        ErrorCode::invalid_input,
-        "no usable faces: all " + std::to_string(n_in_faces) + " input faces were skipped (" +
-            std::to_string(rep.skipped_small_faces) + " with fewer than 3 corners, " +
-            std::to_string(rep.skipped_repeated_index_faces) + " with a repeated vertex index)");
+    throw Error(ErrorCode::invalid_input,
+                "no usable faces: all " + std::to_string(n_in_faces) +
+                    " input faces were skipped (" + std::to_string(rep.skipped_small_faces) +
+                    " with fewer than 3 corners, " +
+                    std::to_string(rep.skipped_repeated_index_faces) +
+                    " without a fan triangle of three distinct vertices)");
   if (tris.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 3))
     throw Error(ErrorCode::invalid_input,
                 "repair: too many triangles (" + std::to_string(tris.size()) + ")");
@@ -162,55 +165,153 @@ void repair(const Soup& soup, RepairResult& result) {
   const int n_he = 3 * n_tris;
   rep.triangles = tris.size();
 
-  // 2. Glue halfedges. Halfedge h = 3 t + k runs tris[t][k] -> tris[t][(k + 1) % 3].
+  // 2. Halfedge h = 3 t + k runs tris[t][k] -> tris[t][(k + 1) % 3] (the file's winding). One
+  // sort groups the halfedges by undirected edge; the groups are walked twice.
   auto from = [&](int h) { return tris[h / 3][h % 3]; };
   auto to = [&](int h) { return tris[h / 3][(h % 3 + 1) % 3]; };
   auto forward = [&](int h) { return from(h) < to(h); };
-  std::vector<int> mate(n_he, -1);
+  struct Key {
+    int lo, hi, he;
+  };
+  std::vector<Key> keys(n_he);
+  for (int h = 0; h < n_he; ++h) {
+    const int a = from(h), b = to(h);
+    keys[h] = {std::min(a, b), std::max(a, b), h};
+  }
+  std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) {
+    if (x.lo != y.lo) return x.lo < y.lo;
+    if (x.hi != y.hi) return x.hi < y.hi;
+    return x.he < y.he;
+  });
+  auto group_end = [&](std::size_t i) {
+    std::size_t j = i + 1;
+    while (j < keys.size() && keys[j].lo == keys[i].lo && keys[j].hi == keys[i].hi) ++j;
+    return j;
+  };
+
+  // 2a. Orientation. Only edges with exactly two halfedges carry it (at a non-manifold edge the
+  // pairing itself is a guess). Patches: triangles joined through such edges whose halfedges run
+  // in opposite directions, i.e. where the file's windings already agree. Patches joined by a
+  // misoriented edge (both halfedges the same way) must have opposite windings: a breadth-first
+  // search over the patch graph (patches and their neighbours in index order) gives every patch
+  // a side, and per connected component the side with fewer triangles is reoriented (a tie keeps
+  // the side of the component's lowest-numbered triangle), so a file that is mostly right keeps
+  // its winding. A misoriented edge inside one patch, or between two patches the search put on
+  // the same side, closes an orientation-reversing loop: the component is not orientable and
+  // that edge stays split in 2b (the Moebius band's seam, as before).
+  std::vector<char> flip(n_tris, 0);
   {
-    struct Key {
-      int lo, hi, he;
-    };
-    std::vector<Key> keys(n_he);
-    for (int h = 0; h < n_he; ++h) {
-      const int a = from(h), b = to(h);
-      keys[h] = {std::min(a, b), std::max(a, b), h};
-    }
-    std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) {
-      if (x.lo != y.lo) return x.lo < y.lo;
-      if (x.hi != y.hi) return x.hi < y.hi;
-      return x.he < y.he;
-    });
+    UnionFind patches(n_tris);
+    std::vector<std::pair<int, int>> misoriented;  // the two triangles of each misoriented edge
     for (std::size_t i = 0; i < keys.size();) {
-      std::size_t j = i + 1;
-      while (j < keys.size() && keys[j].lo == keys[i].lo && keys[j].hi == keys[i].hi) ++j;
-      const std::size_t n = j - i;
-      if (n == 2) {
+      const std::size_t j = group_end(i);
+      if (j - i == 2) {
         const int a = keys[i].he, b = keys[i + 1].he;
         if (forward(a) != forward(b)) {
-          mate[a] = b;
-          mate[b] = a;
+          patches.unite(a / 3, b / 3);
         } else {
           ++rep.misoriented_edges;
-        }
-      } else if (n > 2) {
-        // Greedy "lowest unglued halfedge with the lowest unglued opposite one" is the same as
-        // zipping the forward and the backward halfedges, each in increasing order: O(n).
-        ++rep.nonmanifold_edges;
-        std::size_t f = i, b = i;
-        for (;;) {
-          while (f < j && !forward(keys[f].he)) ++f;
-          while (b < j && forward(keys[b].he)) ++b;
-          if (f == j || b == j) break;
-          mate[keys[f].he] = keys[b].he;
-          mate[keys[b].he] = keys[f].he;
-          ++f;
-          ++b;
+          misoriented.emplace_back(a / 3, b / 3);
         }
       }
       i = j;
     }
+    if (!misoriented.empty()) {
+      // Patch ids in order of each patch's lowest triangle (the union-find root).
+      std::vector<int> patch_of(n_tris);
+      std::vector<int> patch_size;
+      for (int t = 0; t < n_tris; ++t) {
+        const int root = patches.find(t);
+        if (root == t) {
+          patch_of[t] = static_cast<int>(patch_size.size());
+          patch_size.push_back(0);
+        } else {
+          patch_of[t] = patch_of[root];
+        }
+        ++patch_size[patch_of[t]];
+      }
+      const std::size_t n_patches = patch_size.size();
+      // Patch graph in CSR form, neighbours in edge order.
+      std::vector<int> offset(n_patches + 1, 0), neighbour;
+      for (auto [a, b] : misoriented)
+        if (patch_of[a] != patch_of[b]) {
+          ++offset[patch_of[a] + 1];
+          ++offset[patch_of[b] + 1];
+        }
+      for (std::size_t p = 0; p < n_patches; ++p) offset[p + 1] += offset[p];
+      neighbour.resize(offset[n_patches]);
+      {
+        std::vector<int> fill(offset.begin(), offset.end() - 1);
+        for (auto [a, b] : misoriented) {
+          const int pa = patch_of[a], pb = patch_of[b];
+          if (pa == pb) continue;
+          neighbour[fill[pa]++] = pb;
+          neighbour[fill[pb]++] = pa;
+        }
+      }
+      std::vector<signed char> side(n_patches, -1);
+      std::vector<char> patch_flip(n_patches, 0);
+      std::vector<int> queue;
+      for (std::size_t start = 0; start < n_patches; ++start) {
+        if (side[start] >= 0) continue;
+        queue.assign(1, static_cast<int>(start));
+        side[start] = 0;
+        std::size_t faces[2] = {0, 0};
+        for (std::size_t q = 0; q < queue.size(); ++q) {
+          const int p = queue[q];
+          faces[side[p]] += static_cast<std::size_t>(patch_size[p]);
+          for (int k = offset[p]; k < offset[p + 1]; ++k)
+            if (side[neighbour[k]] < 0) {
+              side[neighbour[k]] = static_cast<signed char>(side[p] ^ 1);
+              queue.push_back(neighbour[k]);
+            }
+        }
+        const int minority = faces[0] < faces[1] ? 0 : 1;
+        for (int p : queue) patch_flip[p] = side[p] == minority;
+      }
+      for (int t = 0; t < n_tris; ++t) {
+        flip[t] = patch_flip[patch_of[t]];
+        rep.reoriented_faces += static_cast<std::size_t>(flip[t]);
+      }
+    }
   }
+
+  // 2b. Glue halfedges, in the reoriented winding: h runs "forward" (from lower to higher input
+  // vertex) iff forward(h) differs from flip. Two halfedges are glued iff they run in opposite
+  // directions. A group of exactly two same-direction halfedges left is a non-orientable seam
+  // (left unglued). A group of > 2 halfedges is a non-manifold edge: we glue greedily and
+  // deterministically (see the top of the file).
+  auto runs_forward = [&](int h) { return forward(h) != (flip[h / 3] != 0); };
+  std::vector<int> mate(n_he, -1);
+  for (std::size_t i = 0; i < keys.size();) {
+    const std::size_t j = group_end(i);
+    const std::size_t n = j - i;
+    if (n == 2) {
+      const int a = keys[i].he, b = keys[i + 1].he;
+      if (runs_forward(a) != runs_forward(b)) {
+        mate[a] = b;
+        mate[b] = a;
+      } else {
+        ++rep.nonorientable_edges;
+      }
+    } else if (n > 2) {
+      // Greedy "lowest unglued halfedge with the lowest unglued opposite one" is the same as
+      // zipping the forward and the backward halfedges, each in increasing order: O(n).
+      ++rep.nonmanifold_edges;
+      std::size_t f = i, b = i;
+      for (;;) {
+        while (f < j && !runs_forward(keys[f].he)) ++f;
+        while (b < j && runs_forward(keys[b].he)) ++b;
+        if (f == j || b == j) break;
+        mate[keys[f].he] = keys[b].he;
+        mate[keys[b].he] = keys[f].he;
+        ++f;
+        ++b;
+      }
+    }
+    i = j;
+  }
+  std::vector<Key>().swap(keys);
 
   // 3 + 4. Corner classes -> mesh vertices -> faces; detach refused triangles and rebuild.
   Mesh& mesh = result.mesh;
@@ -226,12 +327,18 @@ void repair(const Soup& soup, RepairResult& result) {
       for (int h = 0; h < n_he; ++h) {
         const int m = mate[h];
         if (m < h || detached[h / 3] || detached[m / 3]) continue;
-        // h: a -> b in t, m: b -> a in u. Corner of a in t is h, of b in t is next(h); corner of
-        // b in u is m, of a in u is next(m).
+        // Corner c = 3 t + k sits at from(c). h: a -> b in t, so a's corner in t is h and b's
+        // is next(h); likewise for m in u. In the file's winding m runs b -> a, or a -> b when
+        // one of the two triangles is reoriented.
         const int next_h = 3 * (h / 3) + (h % 3 + 1) % 3;
         const int next_m = 3 * (m / 3) + (m % 3 + 1) % 3;
-        uf.unite(h, next_m);
-        uf.unite(next_h, m);
+        if (from(h) == to(m)) {
+          uf.unite(h, next_m);
+          uf.unite(next_h, m);
+        } else {
+          uf.unite(h, m);
+          uf.unite(next_h, next_m);
+        }
       }
       classes.clear();
       for (int c = 0; c < n_he; ++c)
@@ -252,6 +359,7 @@ void repair(const Soup& soup, RepairResult& result) {
         OpenMesh::VertexHandle vh[3];
         for (int k = 0; k < 3; ++k)
           vh[k] = OpenMesh::VertexHandle(vertex_of_root[uf.find(3 * t + k)]);
+        if (flip[t]) std::swap(vh[1], vh[2]);
         if (!mesh.add_face(vh[0], vh[1], vh[2]).is_valid()) refused.push_back(t);
       }
       if (refused.empty()) break;
@@ -285,7 +393,8 @@ void repair(const Soup& soup, RepairResult& result) {
   for (auto fh : mesh.faces()) {
     // The face's vertex cycle must be its triangle's, up to rotation (OpenMesh keeps the order
     // given to add_face but may start the cycle at any corner).
-    const auto& tri = tris[fh.idx()];
+    std::array<int, 3> tri = tris[fh.idx()];
+    if (flip[fh.idx()]) std::swap(tri[1], tri[2]);
     auto h = mesh.halfedge_handle(fh);
     int start = -1;
     for (int r = 0; r < 3; ++r)

@@ -4,6 +4,7 @@ add_executable(diskify_tests
   main.cpp
   test_io.cpp
   test_repair.cpp
+  test_repair_uv.cpp
   test_topology.cpp
   test_segment.cpp
   test_cut.cpp

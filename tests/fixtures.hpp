@@ -1,9 +1,11 @@
 #pragma once
 // Hand-built meshes for the tests, as polygon soups (they go through repair like a file would).
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
+#include <random>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -236,6 +238,73 @@ inline Soup several_components() {
   append(torus(16, 8), Vec3(5, 0, 0));
   append(disk(5), Vec3(0, 10, 0));
   return s;
+}
+
+/// Polygons that name a vertex twice, as exporters write them. A flat 4 x 3 grid of unit quads
+/// (a disk, vertex (i, j) = 5 j + i) whose bottom row is written as the pentagons a b b c d,
+/// a b c d d, a a b c d and, for the last quad, the triangle a b c and the quad a c d d; beside
+/// it a regular 16-gon of radius 1 written as an 18-gon with corners 5 and 11 doubled; a face
+/// a b a on two grid vertices; and a face x y x on two vertices (20, 21) that no other face uses.
+/// Fan triangles with a repeated corner: 4 in the grid, 2 in the 18-gon, 1 each in a b a and
+/// x y x; every other fan triangle is a real one (24 in the grid, 14 in the 16-gon).
+inline Soup repeated_corner_polygons() {
+  Soup s;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 5; ++i) s.points.push_back(Vec3(i, j, 0));
+  s.points.push_back(Vec3(2, 5, 0));  // 20 = x
+  s.points.push_back(Vec3(3, 5, 0));  // 21 = y
+  auto v = [](int i, int j) { return 5 * j + i; };
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 4; ++i) {
+      const int a = v(i, j), b = v(i + 1, j), c = v(i + 1, j + 1), d = v(i, j + 1);
+      if (j > 0)
+        s.add_face({a, b, c, d});
+      else if (i == 0)
+        s.add_face({a, b, b, c, d});
+      else if (i == 1)
+        s.add_face({a, b, c, d, d});
+      else if (i == 2)
+        s.add_face({a, a, b, c, d});
+      else {
+        s.add_face({a, b, c});
+        s.add_face({a, c, d, d});
+      }
+    }
+  const double pi = 3.14159265358979323846;
+  const int base = static_cast<int>(s.points.size());
+  for (int k = 0; k < 16; ++k)
+    s.points.push_back(Vec3(10 + std::cos(2 * pi * k / 16), std::sin(2 * pi * k / 16), 0));
+  std::vector<int> gon;
+  for (int k = 0; k < 16; ++k) {
+    gon.push_back(base + k);
+    if (k == 5 || k == 11) gon.push_back(base + k);
+  }
+  s.add_face(gon);
+  s.add_face({v(1, 1), v(2, 1), v(1, 1)});
+  s.add_face({20, 21, 20});
+  return s;
+}
+
+/// `soup` with the winding of some faces reversed, as STL exporters write facets:
+/// (v0, v1, ..., vn-1) -> (v0, vn-1, ..., v1), so a triangle (a, b, c) becomes (a, c, b). Each
+/// face is reversed with probability `fraction` (std::mt19937 with `seed`, whose output the
+/// standard fixes). `reversed`, if given, receives a flag per face.
+inline Soup misoriented(const Soup& soup, double fraction, unsigned seed,
+                        std::vector<char>* reversed = nullptr) {
+  std::mt19937 random(seed);
+  Soup out;
+  out.points = soup.points;
+  if (reversed) reversed->assign(soup.n_faces(), 0);
+  for (std::size_t f = 0; f < soup.n_faces(); ++f) {
+    const int* idx = soup.face(f);
+    std::vector<int> face(idx, idx + soup.degree(f));
+    if (static_cast<double>(random()) < fraction * 4294967296.0 && face.size() > 2) {
+      std::reverse(face.begin() + 1, face.end());
+      if (reversed) (*reversed)[f] = 1;
+    }
+    out.add_face(face);
+  }
+  return out;
 }
 
 }  // namespace fixtures

@@ -574,7 +574,7 @@ Soup writer_soup() {
               {0.7, 0.05, -2}, {5, 5, 5},       {-0.0, 1e20, 3}};
   s.add_face({0, 1, 2, 3});  // quad: 2 triangles
   s.add_face({1, 4, 2});
-  s.add_face({2, 2, 4});  // skipped: 1 triangle with the extra vt
+  s.add_face({2, 2, 4});  // skipped: 1 triangle on vts of a chart
   s.add_face({0, 1});     // skipped, too small: no triangle
   s.add_face({0, 3, 5});
   return s;
@@ -665,11 +665,13 @@ TEST_CASE("io: write_uv_obj round trip") {
     REQUIRE(obj.f[i].size() == 3);
     for (int k = 0; k < 3; ++k) CHECK(obj.f[i][k].first == expected[i][k]);
   }
-  // vt: the extra "vt 0 0" is last and used exactly by the skipped face.
-  REQUIRE(!obj.vt.empty());
-  CHECK(obj.vt.back() == Vec2(0, 0));
-  const int zero = static_cast<int>(obj.vt.size()) - 1;
-  for (int k = 0; k < 3; ++k) CHECK(obj.f[3][k].second == zero);
+  // The skipped face (2, 2, 4) has no vt of its own: its corners take the vts of vertices 2 and
+  // 4 in the chart that holds both, mesh face 2 = line 2 (1, 4, 2) (faces 0 and 1 form the
+  // other chart, which holds only vertex 2; faces 2 and 3 share no UV edge).
+  CHECK(obj.f[3][0].second == obj.f[2][2].second);
+  CHECK(obj.f[3][1].second == obj.f[2][2].second);
+  CHECK(obj.f[3][2].second == obj.f[2][1].second);
+  const int n_vt = static_cast<int>(obj.vt.size());
   // Every other corner's vt is the halfedge_uv of its mesh corner; vts are numbered in order of
   // first use and deduplicated per (mesh vertex, UV).
   const int mesh_face_of_line[] = {0, 1, 2, -1, 3};
@@ -682,7 +684,7 @@ TEST_CASE("io: write_uv_obj round trip") {
     for (int k = 0; k < 3; ++k) {
       const auto [vi, ti] = obj.f[i][k];
       REQUIRE(ti >= 0);
-      REQUIRE(ti < zero);
+      REQUIRE(ti < n_vt);
       OpenMesh::HalfedgeHandle corner;
       for (auto h : mesh.fh_range(fh))
         if (vorigin[mesh.to_vertex_handle(h)] == vi) corner = h;
@@ -700,7 +702,7 @@ TEST_CASE("io: write_uv_obj round trip") {
       }
     }
   }
-  CHECK(next_new == zero);
+  CHECK(next_new == n_vt);
 
   // Re-read with read_soup: same points (bit-exact) and the triangles.
   const Soup back = diskify::read_soup(path);
@@ -711,7 +713,9 @@ TEST_CASE("io: write_uv_obj round trip") {
   diskify::write_uv_obj(dir.file("again.obj"), soup, mesh, r.first_triangle);
   CHECK(slurp(dir.file("again.obj")) == text);
 
-  // Region ids: one per f line, -1 for the skipped face.
+  // Region ids: one per f line, -1 for the skipped face (the UvMesh gives it its chart's).
+  CHECK(diskify::make_uv_mesh(soup, mesh, r.first_triangle).region ==
+        std::vector<int>{0, 0, 1, 1, 1});
   diskify::write_region_ids(dir.file("regions.txt"), soup, mesh, r.first_triangle);
   CHECK(slurp(dir.file("regions.txt")) == "0\n0\n1\n-1\n1\n");
 

@@ -20,6 +20,7 @@
 #include "diskify/error.hpp"
 #include "diskify/io.hpp"
 #include "diskify/metrics.hpp"
+#include "diskify/repair.hpp"
 
 namespace {
 
@@ -727,7 +728,10 @@ TEST_CASE("metrics: Diskify's output on every shared mesh") {
     CHECK_FALSE(r.remeshed);
     CHECK(r.charts >= 1);
     CHECK(r.disk_charts == r.charts);
-    CHECK(r.flipped_faces == 0);
+    // Tutte flips nothing; the faces repair reoriented (truck.obj) wind clockwise relative to
+    // the file's winding, which the output keeps.
+    const diskify::Soup soup = diskify::read_soup(input);
+    CHECK(r.flipped_faces == diskify::repair(soup).report.reoriented_faces);
     CHECK(r.overlap == 0.0);
     ++meshes;
   }

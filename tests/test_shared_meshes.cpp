@@ -16,6 +16,7 @@
 #include "checks.hpp"
 #include "diskify/io.hpp"
 #include "diskify/repair.hpp"
+#include "fixtures.hpp"
 
 namespace fs = std::filesystem;
 
@@ -80,33 +81,73 @@ fs::path scratch_dir(const std::string& name) {
   return d;
 }
 
-/// Runs a tool on `input` and checks the output OBJ: same v (bit-exact) and f (fan triangles,
-/// input order) as the input, every chart (edge-connected through shared UV corners) a disk by
-/// the independent check, and no flipped UV triangle. Returns the number of charts.
-int check_uv_output(const std::string& input, const fs::path& dir, const char* tool) {
+/// The `vt` lines of an OBJ.
+std::vector<diskify::Vec2> read_vt(const std::string& path) {
+  std::vector<diskify::Vec2> vt;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("vt ", 0) == 0) {
+      std::istringstream ls(line.substr(3));
+      double u, v;
+      ls >> u >> v;
+      vt.emplace_back(u, v);
+    }
+  return vt;
+}
+
+double uv_signed_area(const std::vector<diskify::Vec2>& vt, const std::array<int, 3>& c) {
+  const auto a = vt[c[0]], b = vt[c[1]], d = vt[c[2]];
+  return (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0]);
+}
+
+/// Runs a tool on `input` (with `options`) and checks the output OBJ: same v (bit-exact) and f
+/// (fan triangles, input order; with --reorient, the faces repair reoriented as (v0, v2, v1))
+/// as the input, every chart (edge-connected through shared UV corners) a disk by the
+/// independent check, and no flipped UV triangle but, without --reorient, the reoriented faces,
+/// which wind clockwise relative to the file's winding. Returns the number of charts.
+int check_uv_output(const std::string& input, const fs::path& dir, const char* tool,
+                    const std::string& options = "") {
   const std::string out = (dir / "out.obj").string();
-  REQUIRE(run_tool("'" + input + "' -q -o '" + out + "'", tool) == 0);
+  REQUIRE(run_tool("'" + input + "' -q -o '" + out + "' " + options, tool) == 0);
+  const bool reorient = options.find("--reorient") != std::string::npos;
   const diskify::Soup soup = diskify::read_soup(input);
+  const std::size_t reoriented = diskify::repair(soup).report.reoriented_faces;
   const ObjUv obj = parse_obj(out);
   REQUIRE(obj.v.size() == soup.n_vertices());
   for (std::size_t i = 0; i < soup.n_vertices(); ++i) REQUIRE(obj.v[i] == soup.points[i]);
-  std::size_t t = 0;
+  std::size_t t = 0, swapped = 0;
   for (std::size_t f = 0; f < soup.n_faces(); ++f) {
     const int* v = soup.face(f);
     for (int i = 1; i + 1 < soup.degree(f); ++i, ++t) {
       REQUIRE(t < obj.f.size());
-      const std::array<int, 3> expect{v[0], v[i], v[i + 1]};
+      const std::array<int, 3> expect{v[0], v[i], v[i + 1]}, turned{v[0], v[i + 1], v[i]};
+      const bool distinct = v[0] != v[i] && v[i] != v[i + 1] && v[i + 1] != v[0];
+      if (reorient && distinct && obj.f[t] == turned) {
+        ++swapped;
+        continue;
+      }
       REQUIRE(obj.f[t] == expect);
     }
   }
   REQUIRE(t == obj.f.size());
-  // Charts: the UV mesh (vertices = vt) split into edge-connected components; each a disk.
+  CHECK(swapped == (reorient ? reoriented : 0));
+  const std::vector<diskify::Vec2> vt = read_vt(out);
+  REQUIRE(vt.size() == obj.vt);
+  // Charts: the UV mesh (vertices = vt) split into edge-connected components; each a disk. A
+  // triangle that winds clockwise in UV (a reoriented face in the file's order) is added the
+  // other way round.
   checks::SimpleMesh uv;
   for (std::size_t i = 0; i < obj.vt; ++i) uv.add_vertex(checks::SimpleMesh::Point(0, 0, 0));
   std::vector<int> uv_face;  // uv mesh face -> obj triangle
+  std::size_t clockwise = 0;
   for (std::size_t i = 0; i < obj.ft.size(); ++i) {
-    const auto& c = obj.ft[i];
-    if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2]) continue;  // a skipped input face
+    auto c = obj.ft[i];
+    if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2]) continue;  // no mesh face: no area
+    if (uv_signed_area(vt, c) < 0.0) {
+      std::swap(c[1], c[2]);
+      ++clockwise;
+    }
     auto fh =
         uv.add_face(checks::SimpleMesh::VertexHandle(c[0]), checks::SimpleMesh::VertexHandle(c[1]),
                     checks::SimpleMesh::VertexHandle(c[2]));
@@ -133,29 +174,13 @@ int check_uv_output(const std::string& input, const fs::path& dir, const char* t
   CHECK(charts >= 1);
   // Tutte on a circle never flips a triangle, and never makes one of zero area unless the
   // triangle has no area in 3D.
-  std::vector<diskify::Vec2> vt;
-  {
-    std::ifstream in(out);
-    std::string line;
-    while (std::getline(in, line))
-      if (line.rfind("vt ", 0) == 0) {
-        std::istringstream ls(line.substr(3));
-        double u, v;
-        ls >> u >> v;
-        vt.emplace_back(u, v);
-      }
-  }
-  std::size_t flipped = 0, zero = 0;
+  std::size_t zero = 0;
   for (int i : uv_face) {
-    const auto& c = obj.ft[i];
-    const auto a = vt[c[0]], b = vt[c[1]], d = vt[c[2]];
-    const double area = (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0]);
     const auto& f = obj.f[i];
     const double area3 = ((obj.v[f[1]] - obj.v[f[0]]) % (obj.v[f[2]] - obj.v[f[0]])).norm();
-    flipped += area < 0.0 ? 1 : 0;
-    zero += area == 0.0 && area3 > 0.0 ? 1 : 0;
+    zero += uv_signed_area(vt, obj.ft[i]) == 0.0 && area3 > 0.0 ? 1 : 0;
   }
-  CHECK(flipped == 0);
+  CHECK(clockwise == (reorient ? 0 : reoriented));
   CHECK(zero == 0);
   return charts;
 }
@@ -286,6 +311,40 @@ TEST_CASE("diskify-segment: bad input gives an error and no output file") {
   // No temporary files are left behind either.
   for (const auto& e : fs::directory_iterator(dir))
     CHECK(e.path().string().find(".tmp") == std::string::npos);
+}
+
+TEST_CASE("diskify-segment and diskify-cut: a triangle soup with mixed winding") {
+  // A double torus with half of its faces reversed, as an OBJ: both tools, with and without
+  // --reorient. The charts are those of the double torus itself (the cut: one disk).
+  const fs::path dir = scratch_dir("soup");
+  const std::string path = (dir / "soup.obj").string();
+  const diskify::Soup original = fixtures::double_torus();
+  const diskify::Soup soup = fixtures::misoriented(original, 0.5, 11);
+  {
+    std::ofstream out(path);
+    out.precision(17);
+    for (const auto& p : soup.points) out << "v " << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
+    for (std::size_t f = 0; f < soup.n_faces(); ++f) {
+      out << 'f';
+      for (int k = 0; k < soup.degree(f); ++k) out << ' ' << soup.face(f)[k] + 1;
+      out << '\n';
+    }
+  }
+  const diskify::RepairReport rep = diskify::repair(diskify::read_soup(path)).report;
+  REQUIRE(rep.reoriented_faces > soup.n_faces() / 4);
+  CHECK(rep.nonorientable_edges == 0);
+  CHECK(rep.components == 1);
+  for (const char* options : {"", "--reorient"}) {
+    CAPTURE(options);
+    CHECK(check_uv_output(path, dir, DISKIFY_CUT_TOOL, options) == 1);
+    check_uv_output(path, dir, DISKIFY_SEGMENT_TOOL, options);
+  }
+  // Truck (64 misoriented edges), if the shared meshes are there.
+  const std::vector<std::string> files = checks::shared_mesh_files();
+  for (const std::string& f : files)
+    if (fs::path(f).filename() == "truck.obj")
+      for (const char* tool : {DISKIFY_SEGMENT_TOOL, DISKIFY_CUT_TOOL})
+        check_uv_output(f, dir, tool, "--reorient");
 }
 
 TEST_CASE("diskify-segment and diskify-cut: every shared mesh") {

@@ -124,6 +124,9 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
                  "view of --render/--checker: degrees above the horizontal, -90..90")
       ->check(CLI::Range(-90.0, 90.0))
       ->capture_default_str();
+  app.add_flag("--reorient", a.reorient,
+               "write the faces repair reoriented (a triangle soup with mixed winding) in their "
+               "new, consistent winding (v0, v2, v1) instead of the file's corner order");
   app.add_flag("--metrics", a.metrics,
                "also score the result with diskify-eval's metrics (report field \"metrics\")");
 }
@@ -154,7 +157,7 @@ diskify::UvMesh write_outputs(Run& run, const CommonArgs& a, const std::string& 
   for (const std::string* p : {&a.layout, &a.render, &a.checker})
     if (!p->empty()) ensure_parent_folder(*p);
   diskify::UvMesh uv =
-      diskify::make_uv_mesh(run.soup, run.repaired.mesh, run.repaired.first_triangle);
+      diskify::make_uv_mesh(run.soup, run.repaired.mesh, run.repaired.first_triangle, a.reorient);
   diskify::write_result(output, uv);
   if (!a.layout.empty()) {
     diskify::LayoutOptions o;
@@ -341,10 +344,13 @@ nlohmann::json repair_json(const diskify::RepairReport& r) {
           {"input_faces", r.input_faces},
           {"polygons_triangulated", r.polygons_triangulated},
           {"triangles", r.triangles},
+          {"dropped_degenerate_fan_triangles", r.dropped_degenerate_fan_triangles},
           {"skipped_repeated_index_faces", r.skipped_repeated_index_faces},
           {"skipped_small_faces", r.skipped_small_faces},
           {"nonmanifold_edges", r.nonmanifold_edges},
           {"misoriented_edges", r.misoriented_edges},
+          {"reoriented_faces", r.reoriented_faces},
+          {"nonorientable_edges", r.nonorientable_edges},
           {"split_vertices", r.split_vertices},
           {"isolated_vertices", r.isolated_vertices},
           {"degenerate_faces", r.degenerate_faces},

@@ -82,6 +82,7 @@ struct CommonArgs {
   double azimuth = diskify::RenderOptions{}.azimuth, elevation = diskify::RenderOptions{}.elevation;
   bool metrics = false;        ///< add diskify-eval's metrics to the report
   bool keep_squeezed = false;  ///< do not split (segment) or slit (cut) squeezed charts
+  bool reorient = false;       ///< write the faces repair reoriented in their new winding
 };
 
 /// Declares the shared options on `app`; `default_output` describes the -o default.

@@ -75,16 +75,22 @@ int run(const tools::CommonArgs& a, const CutArgs& cut_args) {
   if (!a.quiet) {
     double total = 0.0;
     for (auto& [name, t] : run.seconds) total += t;
+    const auto& rr = run.repaired.report;
     std::fprintf(stderr,
                  "diskify-cut: %s\n"
                  "  input      %zu vertices, %zu faces\n"
+                 "  repair     %zu misoriented edges: %zu faces reoriented, %zu non-orientable "
+                 "edges split;\n"
+                 "             %zu skipped faces, %zu dropped degenerate fan triangles\n"
                  "  regions    %zu disks used (%zu segments, %zu in the tree)\n"
                  "  cut        %zu edges, length %.4g (%.3f normalized), %zu pruned\n"
                  "  result     %zu disk%s, %zu flipped / %zu degenerate UV triangles\n"
                  "  time       %.3f s\n"
                  "  wrote      %s, %s, %s\n",
                  a.input.c_str(), run.repaired.report.input_vertices,
-                 run.repaired.report.input_faces, c.graph.regions, c.graph.segments.size(),
+                 run.repaired.report.input_faces, rr.misoriented_edges, rr.reoriented_faces,
+                 rr.nonorientable_edges, rr.skipped_repeated_index_faces + rr.skipped_small_faces,
+                 rr.dropped_degenerate_fan_triangles, c.graph.regions, c.graph.segments.size(),
                  c.graph.tree_segments, c.cut.cut_edges, c.graph.cut_length,
                  c.graph.cut_length / sqrt_area, c.graph.pruned_edges, c.components,
                  c.components == 1 ? "" : "s", run.parameterization.flipped_triangles,

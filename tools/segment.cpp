@@ -68,17 +68,20 @@ int run(const tools::CommonArgs& a) {
                  "diskify-segment: %s\n"
                  "  input      %zu vertices, %zu faces (%zu polygons triangulated)\n"
                  "  repair     %zu non-manifold edges, %zu misoriented edges, %zu split vertices,\n"
-                 "             %zu skipped faces, %zu degenerate faces, %zu components\n"
+                 "             %zu faces reoriented, %zu non-orientable edges split,\n"
+                 "             %zu skipped faces, %zu dropped degenerate fan triangles,\n"
+                 "             %zu degenerate faces, %zu components\n"
                  "  regions    %zu Voronoi -> %zu disks (%zu splits) -> %zu charts (%zu merges)\n"
                  "  seams      %.3f (length / sqrt(area))\n"
                  "  uv         %s: %zu flipped, %zu degenerate triangles; %s packing, %.1f%% used\n"
                  "  time       %.3f s\n"
                  "  wrote      %s, %s.regions.{txt,ply}, %s\n",
                  a.input.c_str(), r.input_vertices, r.input_faces, r.polygons_triangulated,
-                 r.nonmanifold_edges, r.misoriented_edges, r.split_vertices,
-                 r.skipped_repeated_index_faces + r.skipped_small_faces, r.degenerate_faces,
-                 r.components, s.voronoi_regions, s.refined_regions, s.refine_splits, s.regions,
-                 s.merges, tools::normalized_seam_length(mesh), a.param.c_str(),
+                 r.nonmanifold_edges, r.misoriented_edges, r.split_vertices, r.reoriented_faces,
+                 r.nonorientable_edges, r.skipped_repeated_index_faces + r.skipped_small_faces,
+                 r.dropped_degenerate_fan_triangles, r.degenerate_faces, r.components,
+                 s.voronoi_regions, s.refined_regions, s.refine_splits, s.regions, s.merges,
+                 tools::normalized_seam_length(mesh), a.param.c_str(),
                  run.parameterization.flipped_triangles, run.parameterization.degenerate_triangles,
                  diskify::to_string(run.packing.method), 100.0 * run.packing.utilization, total,
                  output.c_str(), base.c_str(), report.c_str());

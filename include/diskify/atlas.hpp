@@ -74,7 +74,8 @@ struct AtlasResult {
 void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& result);
 
 /// The result as the output files hold it: the input's vertices and faces (polygons as fan
-/// triangles) with per-corner UVs (make_uv_mesh).
-UvMesh atlas_uv_mesh(const Soup& soup, AtlasResult& result);
+/// triangles) with per-corner UVs (make_uv_mesh; `reorient` writes the faces repair reoriented
+/// in their new winding).
+UvMesh atlas_uv_mesh(const Soup& soup, AtlasResult& result, bool reorient = false);
 
 }  // namespace diskify

@@ -69,9 +69,17 @@ struct UvMesh {
 /// `vt` or face, a non-finite vertex coordinate, index 0 or an out-of-range index.
 UvMesh read_uv_obj(const std::string& path);
 
-/// Builds the UvMesh of a result (see write_uv_obj for how corners are mapped). Skipped input
-/// faces get every corner on one extra UV (0, 0), appended last when needed.
-UvMesh make_uv_mesh(const Soup& soup, Mesh& mesh, const std::vector<int>& first_triangle);
+/// Builds the UvMesh of a result (see write_uv_obj for how corners are mapped). An output
+/// triangle that is no mesh face (a fan triangle with a repeated corner, which repair drops, or
+/// a triangle of a face repair skipped) gets at each corner a `vt` its vertex already has in a
+/// chart: the chart of its face's kept triangles, else the chart that holds most of its corners
+/// (a vertex in no mesh face takes another corner's `vt`, or the first `vt` of the file), so it
+/// is a zero-area UV triangle inside a real chart and never a UV island of its own.
+/// `reorient` = false keeps the file's corner order, so a face repair reoriented has a UV
+/// triangle that winds clockwise relative to the file's winding; true writes such a triangle as
+/// its mesh face, (v0, vi+2, vi+1) (a dropped fan triangle turns with its face).
+UvMesh make_uv_mesh(const Soup& soup, Mesh& mesh, const std::vector<int>& first_triangle,
+                    bool reorient = false);
 
 /// Writes a UvMesh as OBJ: `v`, `vt`, then `f v/vt v/vt v/vt` per triangle.
 void write_uv_obj(const std::string& path, const UvMesh& uv_mesh);
@@ -79,14 +87,14 @@ void write_uv_obj(const std::string& path, const UvMesh& uv_mesh);
 /// OBJ with the input's own `v` lines (same order), then one `vt` per distinct (mesh vertex,
 /// UV) pair, then the input's faces in input order (polygons as their fan triangles, as
 /// `f v/vt ...`). UVs come from halfedge_uv(mesh); mesh faces map back through face_origin /
-/// vertex_origin. `first_triangle[f]` is the mesh face of input face f's first fan triangle,
-/// or -1 for a face that repair skipped; skipped faces are written with every corner on one
-/// extra `vt 0 0`, so the file still has every input face.
+/// vertex_origin. `first_triangle[f]` is the mesh face of input face f's first kept fan
+/// triangle, or -1 for a face that repair skipped (repair.hpp); the file still has every input
+/// face and every fan triangle, those without a mesh face on UVs of a chart (make_uv_mesh).
 void write_uv_obj(const std::string& path, const Soup& soup, Mesh& mesh,
-                  const std::vector<int>& first_triangle);
+                  const std::vector<int>& first_triangle, bool reorient = false);
 
-/// Per output face (same order as write_uv_obj's `f` lines), its region id, one per line;
-/// skipped input faces get -1.
+/// Per output face (same order as write_uv_obj's `f` lines), its region id, one per line; a
+/// dropped fan triangle gets its face's region, a skipped input face -1.
 void write_region_ids(const std::string& path, const Soup& soup, Mesh& mesh,
                       const std::vector<int>& first_triangle);
 
