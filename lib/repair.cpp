@@ -5,18 +5,19 @@
 //     has no area and no orientation: it is dropped (counted), its face's other triangles are
 //     kept. Faces with < 3 corners, or whose fan triangles all repeat a corner, are skipped.
 //     Mesh face i is triangle i.
-//  2. Directed halfedges are grouped by undirected edge (one sort). First the orientation: the
-//     edges with exactly two halfedges tell, per pair of triangles, whether the file's windings
-//     agree; a breadth-first search over the patches of agreeing triangles reorients the
-//     minority of each connected component, and only the edges that no orientation can satisfy
-//     (a non-orientable surface) stay misoriented. Then, in the reoriented winding, two
-//     halfedges are glued iff they run in opposite directions. A group of exactly two
-//     same-direction halfedges is left unglued. A group of > 2 halfedges is a non-manifold edge:
-//     we glue greedily and deterministically -- repeatedly take the lowest-numbered unglued
-//     halfedge (3 * triangle + slot) and glue it to the lowest-numbered unglued one running the
-//     other way, if any. For three halfedges this is the single pair (lowest halfedge, lowest
-//     opposite one); for four or more, e.g. two closed sheets touching along an edge, each sheet
-//     can keep its own seam. Everything left over becomes boundary.
+//  2. Directed halfedges are grouped by undirected edge (one sort). The orientation: the edges
+//     with exactly two halfedges tell, per pair of triangles, whether the file's windings agree;
+//     if some disagree, a breadth-first search over the patches of agreeing triangles reorients
+//     the minority of each connected component, and only the edges that no orientation can
+//     satisfy (a non-orientable surface) stay misoriented. In the (re)oriented winding, two
+//     halfedges are glued iff they run in opposite directions (one pass over the groups for a
+//     well-oriented file, two otherwise). A group of exactly two same-direction halfedges is
+//     left unglued. A group of > 2 halfedges is a non-manifold edge: we glue greedily and
+//     deterministically -- repeatedly take the lowest-numbered unglued halfedge
+//     (3 * triangle + slot) and glue it to the lowest-numbered unglued one running the other
+//     way, if any. For three halfedges this is the single pair (lowest halfedge, lowest opposite
+//     one); for four or more, e.g. two closed sheets touching along an edge, each sheet can keep
+//     its own seam. Everything left over becomes boundary.
 //  3. The corners (triangle, slot) of one input vertex are joined across glued edges
 //     (union-find). Each corner has at most two glued edges at its vertex, so every class is a
 //     fan (a path or a cycle of triangles) and becomes one mesh vertex.
@@ -189,7 +190,53 @@ void repair(const Soup& soup, RepairResult& result) {
     return j;
   };
 
-  // 2a. Orientation. Only edges with exactly two halfedges carry it (at a non-manifold edge the
+  // 2a. Glue halfedges: two halfedges are glued iff they run in opposite directions in the
+  // winding `runs_forward` tells (from the lower to the higher input vertex, or back). A group of
+  // exactly two same-direction halfedges is left unglued; a group of > 2 halfedges is a
+  // non-manifold edge, glued greedily and deterministically (see the top of the file). Returns
+  // the number of two-halfedge groups left unglued, and lists their triangles in `same_way`.
+  std::vector<int> mate(n_he);
+  auto glue = [&](auto&& runs_forward, std::vector<std::pair<int, int>>* same_way) {
+    std::fill(mate.begin(), mate.end(), -1);
+    std::size_t unglued = 0;
+    rep.nonmanifold_edges = 0;
+    for (std::size_t i = 0; i < keys.size();) {
+      const std::size_t j = group_end(i);
+      const std::size_t n = j - i;
+      if (n == 2) {
+        const int a = keys[i].he, b = keys[i + 1].he;
+        if (runs_forward(a) != runs_forward(b)) {
+          mate[a] = b;
+          mate[b] = a;
+        } else {
+          ++unglued;
+          if (same_way) same_way->emplace_back(a / 3, b / 3);
+        }
+      } else if (n > 2) {
+        // Greedy "lowest unglued halfedge with the lowest unglued opposite one" is the same as
+        // zipping the forward and the backward halfedges, each in increasing order: O(n).
+        ++rep.nonmanifold_edges;
+        std::size_t f = i, b = i;
+        for (;;) {
+          while (f < j && !runs_forward(keys[f].he)) ++f;
+          while (b < j && runs_forward(keys[b].he)) ++b;
+          if (f == j || b == j) break;
+          mate[keys[f].he] = keys[b].he;
+          mate[keys[b].he] = keys[f].he;
+          ++f;
+          ++b;
+        }
+      }
+      i = j;
+    }
+    return unglued;
+  };
+  // In the file's winding first: for a well-oriented file this is the only pass.
+  std::vector<std::pair<int, int>> misoriented;  // the two triangles of each misoriented edge
+  rep.misoriented_edges = glue(forward, &misoriented);
+  rep.nonorientable_edges = rep.misoriented_edges;
+
+  // 2b. Orientation. Only edges with exactly two halfedges carry it (at a non-manifold edge the
   // pairing itself is a guess). Patches: triangles joined through such edges whose halfedges run
   // in opposite directions, i.e. where the file's windings already agree. Patches joined by a
   // misoriented edge (both halfedges the same way) must have opposite windings: a breadth-first
@@ -198,118 +245,76 @@ void repair(const Soup& soup, RepairResult& result) {
   // the side of the component's lowest-numbered triangle), so a file that is mostly right keeps
   // its winding. A misoriented edge inside one patch, or between two patches the search put on
   // the same side, closes an orientation-reversing loop: the component is not orientable and
-  // that edge stays split in 2b (the Moebius band's seam, as before).
+  // that edge stays split (the Moebius band's seam, as before). Then the halfedges are glued
+  // again, in the reoriented winding.
   std::vector<char> flip(n_tris, 0);
-  {
+  if (!misoriented.empty()) {
     UnionFind patches(n_tris);
-    std::vector<std::pair<int, int>> misoriented;  // the two triangles of each misoriented edge
     for (std::size_t i = 0; i < keys.size();) {
       const std::size_t j = group_end(i);
-      if (j - i == 2) {
-        const int a = keys[i].he, b = keys[i + 1].he;
-        if (forward(a) != forward(b)) {
-          patches.unite(a / 3, b / 3);
-        } else {
-          ++rep.misoriented_edges;
-          misoriented.emplace_back(a / 3, b / 3);
-        }
-      }
+      if (j - i == 2 && forward(keys[i].he) != forward(keys[i + 1].he))
+        patches.unite(keys[i].he / 3, keys[i + 1].he / 3);
       i = j;
     }
-    if (!misoriented.empty()) {
-      // Patch ids in order of each patch's lowest triangle (the union-find root).
-      std::vector<int> patch_of(n_tris);
-      std::vector<int> patch_size;
-      for (int t = 0; t < n_tris; ++t) {
-        const int root = patches.find(t);
-        if (root == t) {
-          patch_of[t] = static_cast<int>(patch_size.size());
-          patch_size.push_back(0);
-        } else {
-          patch_of[t] = patch_of[root];
-        }
-        ++patch_size[patch_of[t]];
-      }
-      const std::size_t n_patches = patch_size.size();
-      // Patch graph in CSR form, neighbours in edge order.
-      std::vector<int> offset(n_patches + 1, 0), neighbour;
-      for (auto [a, b] : misoriented)
-        if (patch_of[a] != patch_of[b]) {
-          ++offset[patch_of[a] + 1];
-          ++offset[patch_of[b] + 1];
-        }
-      for (std::size_t p = 0; p < n_patches; ++p) offset[p + 1] += offset[p];
-      neighbour.resize(offset[n_patches]);
-      {
-        std::vector<int> fill(offset.begin(), offset.end() - 1);
-        for (auto [a, b] : misoriented) {
-          const int pa = patch_of[a], pb = patch_of[b];
-          if (pa == pb) continue;
-          neighbour[fill[pa]++] = pb;
-          neighbour[fill[pb]++] = pa;
-        }
-      }
-      std::vector<signed char> side(n_patches, -1);
-      std::vector<char> patch_flip(n_patches, 0);
-      std::vector<int> queue;
-      for (std::size_t start = 0; start < n_patches; ++start) {
-        if (side[start] >= 0) continue;
-        queue.assign(1, static_cast<int>(start));
-        side[start] = 0;
-        std::size_t faces[2] = {0, 0};
-        for (std::size_t q = 0; q < queue.size(); ++q) {
-          const int p = queue[q];
-          faces[side[p]] += static_cast<std::size_t>(patch_size[p]);
-          for (int k = offset[p]; k < offset[p + 1]; ++k)
-            if (side[neighbour[k]] < 0) {
-              side[neighbour[k]] = static_cast<signed char>(side[p] ^ 1);
-              queue.push_back(neighbour[k]);
-            }
-        }
-        const int minority = faces[0] < faces[1] ? 0 : 1;
-        for (int p : queue) patch_flip[p] = side[p] == minority;
-      }
-      for (int t = 0; t < n_tris; ++t) {
-        flip[t] = patch_flip[patch_of[t]];
-        rep.reoriented_faces += static_cast<std::size_t>(flip[t]);
-      }
-    }
-  }
-
-  // 2b. Glue halfedges, in the reoriented winding: h runs "forward" (from lower to higher input
-  // vertex) iff forward(h) differs from flip. Two halfedges are glued iff they run in opposite
-  // directions. A group of exactly two same-direction halfedges left is a non-orientable seam
-  // (left unglued). A group of > 2 halfedges is a non-manifold edge: we glue greedily and
-  // deterministically (see the top of the file).
-  auto runs_forward = [&](int h) { return forward(h) != (flip[h / 3] != 0); };
-  std::vector<int> mate(n_he, -1);
-  for (std::size_t i = 0; i < keys.size();) {
-    const std::size_t j = group_end(i);
-    const std::size_t n = j - i;
-    if (n == 2) {
-      const int a = keys[i].he, b = keys[i + 1].he;
-      if (runs_forward(a) != runs_forward(b)) {
-        mate[a] = b;
-        mate[b] = a;
+    // Patch ids in order of each patch's lowest triangle (the union-find root).
+    std::vector<int> patch_of(n_tris);
+    std::vector<int> patch_size;
+    for (int t = 0; t < n_tris; ++t) {
+      const int root = patches.find(t);
+      if (root == t) {
+        patch_of[t] = static_cast<int>(patch_size.size());
+        patch_size.push_back(0);
       } else {
-        ++rep.nonorientable_edges;
+        patch_of[t] = patch_of[root];
       }
-    } else if (n > 2) {
-      // Greedy "lowest unglued halfedge with the lowest unglued opposite one" is the same as
-      // zipping the forward and the backward halfedges, each in increasing order: O(n).
-      ++rep.nonmanifold_edges;
-      std::size_t f = i, b = i;
-      for (;;) {
-        while (f < j && !runs_forward(keys[f].he)) ++f;
-        while (b < j && runs_forward(keys[b].he)) ++b;
-        if (f == j || b == j) break;
-        mate[keys[f].he] = keys[b].he;
-        mate[keys[b].he] = keys[f].he;
-        ++f;
-        ++b;
+      ++patch_size[patch_of[t]];
+    }
+    const std::size_t n_patches = patch_size.size();
+    // Patch graph in CSR form, neighbours in edge order.
+    std::vector<int> offset(n_patches + 1, 0), neighbour;
+    for (auto [a, b] : misoriented)
+      if (patch_of[a] != patch_of[b]) {
+        ++offset[patch_of[a] + 1];
+        ++offset[patch_of[b] + 1];
+      }
+    for (std::size_t p = 0; p < n_patches; ++p) offset[p + 1] += offset[p];
+    neighbour.resize(offset[n_patches]);
+    {
+      std::vector<int> fill(offset.begin(), offset.end() - 1);
+      for (auto [a, b] : misoriented) {
+        const int pa = patch_of[a], pb = patch_of[b];
+        if (pa == pb) continue;
+        neighbour[fill[pa]++] = pb;
+        neighbour[fill[pb]++] = pa;
       }
     }
-    i = j;
+    std::vector<signed char> side(n_patches, -1);
+    std::vector<char> patch_flip(n_patches, 0);
+    std::vector<int> queue;
+    for (std::size_t start = 0; start < n_patches; ++start) {
+      if (side[start] >= 0) continue;
+      queue.assign(1, static_cast<int>(start));
+      side[start] = 0;
+      std::size_t faces[2] = {0, 0};
+      for (std::size_t q = 0; q < queue.size(); ++q) {
+        const int p = queue[q];
+        faces[side[p]] += static_cast<std::size_t>(patch_size[p]);
+        for (int k = offset[p]; k < offset[p + 1]; ++k)
+          if (side[neighbour[k]] < 0) {
+            side[neighbour[k]] = static_cast<signed char>(side[p] ^ 1);
+            queue.push_back(neighbour[k]);
+          }
+      }
+      const int minority = faces[0] < faces[1] ? 0 : 1;
+      for (int p : queue) patch_flip[p] = side[p] == minority;
+    }
+    for (int t = 0; t < n_tris; ++t) {
+      flip[t] = patch_flip[patch_of[t]];
+      rep.reoriented_faces += static_cast<std::size_t>(flip[t]);
+    }
+    if (rep.reoriented_faces > 0)
+      rep.nonorientable_edges =
+          glue([&](int h) { return forward(h) != (flip[h / 3] != 0); }, nullptr);
   }
   std::vector<Key>().swap(keys);
 
@@ -332,7 +337,7 @@ void repair(const Soup& soup, RepairResult& result) {
         // one of the two triangles is reoriented.
         const int next_h = 3 * (h / 3) + (h % 3 + 1) % 3;
         const int next_m = 3 * (m / 3) + (m % 3 + 1) % 3;
-        if (from(h) == to(m)) {
+        if (flip[h / 3] == flip[m / 3]) {  // the file's windings agree: m runs b -> a
           uf.unite(h, next_m);
           uf.unite(next_h, m);
         } else {
