@@ -34,8 +34,9 @@ namespace diskify {
 double benchmark_cut_length(const UvMesh& mesh);
 
 /// Number of charts: connected components of triangles sharing a UV edge (both UV corners).
-/// Triangles with a repeated (or missing, -1) UV index, such as repair's skipped faces, are not
-/// counted.
+/// Triangles with a repeated (or missing, -1) UV index are not counted, such as Diskify's output
+/// triangles without a mesh face (a fan triangle with a repeated corner, a face repair skipped),
+/// which sit on the vts of a chart; a zero-area UV triangle with three distinct vts is.
 std::size_t count_charts(const UvMesh& mesh);
 
 /// Why an evaluation failed, in the order the checks run (metrics.md's failures, then ours).
