@@ -72,9 +72,11 @@ UvMesh read_uv_obj(const std::string& path);
 /// Builds the UvMesh of a result (see write_uv_obj for how corners are mapped). An output
 /// triangle that is no mesh face (a fan triangle with a repeated corner, which repair drops, or
 /// a triangle of a face repair skipped) gets at each corner a `vt` its vertex already has in a
-/// chart: the chart of its face's kept triangles, else the chart that holds most of its corners
-/// (a vertex in no mesh face takes another corner's `vt`, or the first `vt` of the file), so it
-/// is a zero-area UV triangle inside a real chart and never a UV island of its own.
+/// chart: the chart that holds most of its corners, its face's own chart (of its kept
+/// triangles) on a tie; a corner that chart lacks takes its vertex's `vt` in the vertex's
+/// lowest mesh face, and a vertex in no mesh face another corner's `vt` (or, if none has one,
+/// the first `vt` of the file). So it is a zero-area UV triangle on a real chart's vts and
+/// never a UV island of its own.
 /// `reorient` = false keeps the file's corner order, so a face repair reoriented has a UV
 /// triangle that winds clockwise relative to the file's winding; true writes such a triangle as
 /// its mesh face, (v0, vi+2, vi+1) (a dropped fan triangle turns with its face).

@@ -355,7 +355,11 @@ UvMesh make_uv_mesh(const Soup& soup, Mesh& mesh, const std::vector<int>& first_
       // Corners whose vertex is in no mesh face share a resolved corner's vt.
       int fallback = -1;
       for (int k = 0; k < 3 && fallback < 0; ++k) fallback = vts[k];
-      if (fallback < 0) fallback = any_vt, region_of = any_region;
+      if (fallback < 0) {
+        if (any_vt < 0)
+          fail(ErrorCode::internal, path, "no output triangle has a mesh face to take UVs from");
+        fallback = any_vt, region_of = any_region;
+      }
       for (int& v : vts)
         if (v < 0) v = fallback;
       if (out.region[p.triangle] < 0) out.region[p.triangle] = region_of;
