@@ -16,6 +16,7 @@ option(DISKIFY_BUILD_TOOLS "Build the diskify-* command-line tools" ${DISKIFY_TO
 option(DISKIFY_BUILD_TESTS "Build the doctest test suite" ${DISKIFY_TOP_LEVEL})
 option(DISKIFY_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
 option(DISKIFY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DISKIFY_BUILD_PYTHON "Build the Python module (python/) and the Blender add-on (blender/)" OFF)
 
 find_package(OpenMesh REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -43,6 +44,7 @@ add_library(diskify STATIC
   lib/parameterize/fixed_boundary.cpp
   lib/parameterize/lscm.cpp
   lib/parameterize/arap.cpp
+  lib/parameterize/slim.cpp
   lib/parameterize/sparse_lu.cpp
   lib/pack.cpp
   lib/segment.cpp
@@ -52,6 +54,9 @@ add_library(diskify STATIC
   lib/export.cpp
   lib/render.cpp
   lib/squeeze.cpp
+  lib/detail/chart_split.cpp
+  lib/overlap.cpp
+  lib/split_charts.cpp
   lib/atlas.cpp
 )
 add_library(diskify::diskify ALIAS diskify)
@@ -79,6 +84,10 @@ endif()
 if(DISKIFY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(DISKIFY_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 include(cmake/DiskifyInstall.cmake)

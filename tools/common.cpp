@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "diskify/error.hpp"
@@ -78,6 +79,21 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
                "keep charts whose map squeezes part of them to almost no UV area (by default "
                "diskify-segment splits them, diskify-cut cuts a slit into them, and both "
                "unwrap again)");
+  app.add_option("--max-distortion", a.max_distortion,
+                 "diskify-segment: split a chart whose distortion (symmetric Dirichlet energy per "
+                 "unit area at its best scale, minus 4; 0 = isometric) exceeds D, and unwrap "
+                 "the pieces again; a number >= 0, none, or auto (" +
+                     std::to_string(kDefaultMaxDistortion).substr(0, 4) +
+                     " for slim, none for the other methods)")
+      ->capture_default_str();
+  app.add_option("--slim-iterations", a.slim_iterations,
+                 "slim: at most this many iterations per chart")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  app.add_option("--slim-tolerance", a.slim_tolerance,
+                 "slim: stop when an iteration lowers the energy by less than this fraction")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")
       ->capture_default_str();
   app.add_flag("-q,--quiet", a.quiet, "print nothing but errors");
@@ -85,7 +101,7 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
   app.add_option("--param", a.param,
                  "unwrapping per disk: tutte, mvc (mean value), harmonic (cotangent; a chart it "
                  "flips is redone with mvc), lscm (free boundary), arap (from mvc, flip-safe)")
-      ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap"}))
+      ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap", "slim"}))
       ->capture_default_str();
   app.add_option("--boundary", a.boundary,
                  "fixed boundary of tutte/mvc/harmonic: rounded (a rounded rectangle fitted to "
@@ -131,9 +147,51 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
                "also score the result with diskify-eval's metrics (report field \"metrics\")");
 }
 
+double default_max_distortion(diskify::ParamMethod method) {
+  return method == diskify::ParamMethod::slim ? kDefaultMaxDistortion
+                                              : std::numeric_limits<double>::infinity();
+}
+
+double parse_max_distortion(const std::string& value, diskify::ParamMethod method) {
+  if (value == "auto") return default_max_distortion(method);
+  if (value == "none") return std::numeric_limits<double>::infinity();
+  std::size_t used = 0;
+  double d = -1.0;
+  try {
+    d = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size() || !(d >= 0.0) || !std::isfinite(d))
+    throw diskify::Error(
+        diskify::ErrorCode::invalid_option,
+        "--max-distortion: expected a number >= 0, 'none' or 'auto', got '" + value + "'");
+  return d;
+}
+
+void add_cut_options(CLI::App& app, CutArgs& c) {
+  app.add_option("--weight", c.weight,
+                 "boundary weight of the spanning tree: length (short cut) or sharpness (cut "
+                 "along sharp features)")
+      ->check(CLI::IsMember({"length", "sharpness"}))
+      ->capture_default_str();
+  app.add_flag("--no-prune", c.no_prune, "keep dangling branches of the cut (longer cut)");
+}
+
+diskify::CutOptions cut_options(const CommonArgs& a, const CutArgs& c) {
+  diskify::CutOptions o;
+  o.segment = segment_options(a);
+  o.graph.weight = diskify::parse_boundary_weight(c.weight);
+  o.graph.prune = !c.no_prune;
+  return o;
+}
+
 AtlasOptions atlas_options(const CommonArgs& a) {
   AtlasOptions o;
   o.parameterize.method = diskify::parse_param_method(a.param);
+  o.parameterize.slim_iterations = a.slim_iterations;
+  o.parameterize.slim_tolerance = a.slim_tolerance;
+  o.split.max_distortion = parse_max_distortion(a.max_distortion, o.parameterize.method);
   o.parameterize.boundary = diskify::parse_boundary_shape(a.boundary);
   o.split_squeezed = !a.keep_squeezed;
   o.pack.method = diskify::parse_pack_method(a.pack);
@@ -159,6 +217,13 @@ diskify::UvMesh write_outputs(Run& run, const CommonArgs& a, const std::string& 
   diskify::UvMesh uv =
       diskify::make_uv_mesh(run.soup, run.repaired.mesh, run.repaired.first_triangle, a.reorient);
   diskify::write_result(output, uv);
+  write_pictures(uv, a);
+  return uv;
+}
+
+void write_pictures(const diskify::UvMesh& uv, const CommonArgs& a) {
+  for (const std::string* p : {&a.layout, &a.render, &a.checker})
+    if (!p->empty()) ensure_parent_folder(*p);
   if (!a.layout.empty()) {
     diskify::LayoutOptions o;
     o.size = a.picture_size;
@@ -176,7 +241,99 @@ diskify::UvMesh write_outputs(Run& run, const CommonArgs& a, const std::string& 
     view.mode = diskify::RenderMode::checker;
     diskify::write_render(a.checker, uv, view);
   }
+}
+
+diskify::UvMesh write_segment_files(Run& run, const CommonArgs& a, const std::string& output) {
+  const std::string base = strip_extension(output);
+  diskify::Mesh& mesh = run.repaired.mesh;
+  diskify::UvMesh uv = write_outputs(run, a, output);
+  diskify::write_region_ids(base + ".regions.txt", run.soup, mesh, run.repaired.first_triangle);
+  diskify::write_region_ply(base + ".regions.ply", run.soup, mesh, run.repaired.first_triangle);
   return uv;
+}
+
+diskify::UvMesh write_cut_files(Run& run, const CommonArgs& a, const std::string& output) {
+  diskify::UvMesh uv = write_outputs(run, a, output);
+  diskify::write_cut_polylines(strip_extension(output) + ".cut.obj", run.soup, run.repaired.mesh);
+  return uv;
+}
+
+nlohmann::json segment_report(Run& run, const CommonArgs& a, const std::string& output,
+                              const diskify::UvMesh& uv) {
+  const diskify::SegmentOptions o = segment_options(a);
+  const std::string base = strip_extension(output);
+  diskify::Mesh& mesh = run.repaired.mesh;
+  const auto& s = run.segmentation;
+  nlohmann::json j;
+  j["tool"] = "diskify-segment";
+  j["input"] = a.input;
+  j["outputs"] = nlohmann::json::object();
+  if (!output.empty())
+    j["outputs"] = {{"obj", output},
+                    {"region_ids", base + ".regions.txt"},
+                    {"region_ply", base + ".regions.ply"}};
+  j["options"] = {{"metric", a.metric},
+                  {"samples", o.samples},
+                  {"refine_samples", o.refine_samples},
+                  {"threshold", s.threshold},
+                  {"merge", o.merge},
+                  {"small_chart", o.small_chart},
+                  {"seed", o.seed}};
+  j["repair"] = repair_json(run.repaired.report);
+  j["mesh"] = {{"vertices", mesh.n_vertices()}, {"faces", mesh.n_faces()}};
+  j["segmentation"] = {{"initial_samples", s.initial_samples},
+                       {"voronoi_regions", s.voronoi_regions},
+                       {"refined_regions", s.refined_regions},
+                       {"refine_splits", s.refine_splits},
+                       {"merges", s.merges},
+                       {"small_chart_merges", s.small_merges},
+                       {"regions", s.regions}};
+  j["regions"] = region_statistics(mesh, s.regions);
+  j.update(atlas_json(run, a));
+  add_common_report(j, run, a, uv);
+  j["seconds"] = seconds_json(run.seconds);
+  return j;
+}
+
+nlohmann::json cut_report(Run& run, const CommonArgs& a, const CutArgs& cut_args,
+                          const std::string& output, const diskify::UvMesh& uv) {
+  const diskify::CutOptions o = cut_options(a, cut_args);
+  diskify::Mesh& mesh = run.repaired.mesh;
+  const auto& c = run.cut;
+  const double sqrt_area = c.area > 0.0 ? std::sqrt(c.area) : 1.0;
+  nlohmann::json j;
+  j["tool"] = "diskify-cut";
+  j["input"] = a.input;
+  j["outputs"] = nlohmann::json::object();
+  if (!output.empty())
+    j["outputs"] = {{"obj", output}, {"cut_polylines", strip_extension(output) + ".cut.obj"}};
+  j["options"] = {{"metric", a.metric},
+                  {"weight", cut_args.weight},
+                  {"samples", o.segment.samples},
+                  {"refine_samples", o.segment.refine_samples},
+                  {"threshold", c.segmentation.threshold},
+                  {"merge", o.segment.merge},
+                  {"prune", o.graph.prune},
+                  {"seed", o.segment.seed}};
+  j["repair"] = repair_json(run.repaired.report);
+  j["mesh"] = {{"vertices_after_cut", mesh.n_vertices()}, {"faces", mesh.n_faces()}};
+  j["segmentation"] = {{"regions", c.segmentation.regions},
+                       {"refined_regions", c.segmentation.refined_regions},
+                       {"extra_splits", c.extra_splits},
+                       {"regions_used", c.graph.regions}};
+  j["cut"] = {{"segments", c.graph.segments.size()},
+              {"tree_segments", c.graph.tree_segments},
+              {"cut_segments", c.graph.cut_segments},
+              {"pruned_edges", c.graph.pruned_edges},
+              {"cut_edges", c.cut.cut_edges},
+              {"new_vertices", c.cut.new_vertices},
+              {"cut_length", c.graph.cut_length},
+              {"cut_length_normalized", c.graph.cut_length / sqrt_area},
+              {"disks", c.components}};
+  j.update(atlas_json(run, a));
+  add_common_report(j, run, a, uv);
+  j["seconds"] = seconds_json(run.seconds);
+  return j;
 }
 
 void add_common_report(nlohmann::json& report, Run& run, const CommonArgs& a,
@@ -200,7 +357,30 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
                            {"degenerate_triangles", p.degenerate_triangles},
                            {"fallbacks", p.fallbacks},
                            {"fallbacks_to_mvc", p.fallbacks_to_mvc},
-                           {"fallbacks_to_tutte", p.fallbacks_to_tutte}};
+                           {"fallbacks_to_tutte", p.fallbacks_to_tutte},
+                           {"overlap_fixes", run.overlap_fixes}};
+  if (p.slim_iterations > 0 || p.slim_skipped > 0)
+    j["parameterization"]["slim"] = {
+        {"iterations", p.slim_iterations},         {"halvings", p.slim_halvings},
+        {"factorizations", p.slim_factorizations}, {"skipped", p.slim_skipped},
+        {"energy_start", p.slim_energy_start},     {"energy_end", p.slim_energy_end}};
+  const auto& sp = run.split;
+  auto finite = [](double x) -> nlohmann::json {
+    if (std::isinf(x)) return "inf";
+    return x;
+  };
+  j["split"] = {{"max_distortion", finite(parse_max_distortion(
+                                       a.max_distortion, diskify::parse_param_method(a.param)))},
+                {"rounds", sp.rounds},
+                {"distortion_splits", sp.distortion_splits},
+                {"overlap_splits", sp.overlap_splits},
+                {"squeeze_splits", sp.squeeze_splits},
+                {"remaining_distorted", sp.remaining_distorted},
+                {"remaining_overlaps", sp.remaining_overlaps},
+                {"remaining_squeezed", sp.remaining_squeezed},
+                {"overlap_fallbacks", sp.overlap_fallbacks},
+                {"max_chart_distortion", finite(sp.max_chart_distortion)},
+                {"mean_chart_distortion", finite(sp.mean_chart_distortion)}};
   j["squeeze"] = {{"squeezed_charts", run.squeeze.squeezed_charts},
                   {"rounds", run.squeeze.rounds},
                   {"splits", run.squeeze.splits},
