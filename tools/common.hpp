@@ -82,6 +82,7 @@ struct CommonArgs {
   double azimuth = diskify::RenderOptions{}.azimuth, elevation = diskify::RenderOptions{}.elevation;
   bool metrics = false;                 ///< add diskify-eval's metrics to the report
   bool keep_squeezed = false;           ///< do not split (segment) or slit (cut) squeezed charts
+  bool reorient = false;                ///< write the faces repair reoriented in their new winding
   std::string max_distortion = "auto";  ///< a number >= 0, "none", or "auto" (per method)
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
