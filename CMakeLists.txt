@@ -51,6 +51,7 @@ add_library(diskify STATIC
   lib/voronoi.cpp
   lib/refine.cpp
   lib/merge.cpp
+  lib/smooth_seams.cpp
   lib/parameterize/parameterize.cpp
   lib/parameterize/boundary.cpp
   lib/parameterize/fixed_boundary.cpp

@@ -97,6 +97,12 @@ SegmentResult segment(Mesh& mesh, const SegmentOptions& options, DualGraph* dual
     result.small_merges = mr.small_merges;
     result.threshold = mr.threshold;
   }
+
+  clock.start("smooth");
+  if (options.smooth_seams && options.refine) {
+    result.smooth = smooth_seams(mesh, labels, options.smooth);
+    compact_labels(labels);  // ids in order of lowest face again, as merge leaves them
+  }
   clock.stop();
 
   auto region = face_region(mesh);

@@ -7,6 +7,7 @@ add_executable(diskify_tests
   test_repair_uv.cpp
   test_topology.cpp
   test_segment.cpp
+  test_smooth_seams.cpp
   test_cut.cpp
   test_parameterize.cpp
   test_methods.cpp

@@ -13,6 +13,7 @@
 #include "diskify/dual_graph.hpp"
 #include "diskify/merge.hpp"
 #include "diskify/mesh.hpp"
+#include "diskify/smooth_seams.hpp"
 
 namespace diskify {
 
@@ -27,7 +28,12 @@ struct SegmentOptions {
                                      ///< which need not be disks (a baseline: merge is skipped)
   bool merge = true;                 ///< run Algorithm 2
   double small_chart = 0.05;         ///< see MergeOptions::small_chart; 0 = paper's merge only
-  std::uint64_t seed = 0;            ///< same seed + same mesh => same regions
+  /// Straighten the region boundaries last (smooth_seams): each boundary segment between two
+  /// junctions becomes a shorter edge path where both regions stay disks and keep their
+  /// neighbours. Needs refine (disk regions); the seams never get longer.
+  bool smooth_seams = true;
+  SmoothSeamsOptions smooth;  ///< passes and margin of the straightening
+  std::uint64_t seed = 0;     ///< same seed + same mesh => same regions
   /// Called when a stage starts, with its name (e.g. "voronoi"); may be empty.
   std::function<void(const std::string&)> progress;
 };
@@ -41,7 +47,8 @@ struct SegmentResult {
   std::size_t merges = 0;
   std::size_t small_merges = 0;  ///< small charts merged after Algorithm 2
   double threshold = 0.0;        ///< merge threshold used
-  /// Wall seconds per stage, in order: dual_graph, voronoi, refine, merge.
+  SmoothSeamsResult smooth;      ///< the seam straightening (all zero when it is off)
+  /// Wall seconds per stage, in order: dual_graph, voronoi, refine, merge, smooth.
   std::vector<std::pair<std::string, double>> seconds;
 };
 
