@@ -69,7 +69,7 @@ TEST_CASE("atlas: unwrap = false stops after the segmentation") {
   AtlasResult r;
   diskify::make_atlas(fixtures::icosphere(2), options, r);
   const std::vector<std::string> names = stage_names(r);
-  CHECK(names.back() == "merge");
+  CHECK(names.back() == "smooth");
   CHECK(r.segmentation.regions >= 2);
   CHECK(r.packing.charts == 0);
 }

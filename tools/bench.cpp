@@ -22,9 +22,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* const kStages[] = {"read",         "repair",      "dual_graph", "voronoi", "refine",
-                               "merge",        "cut_prepare", "cut_graph",  "cut",     "validate",
-                               "parameterize", "optimize",    "pack",       "write"};
+const char* const kStages[] = {"read",     "repair",       "dual_graph",  "voronoi",   "refine",
+                               "merge",    "smooth",       "cut_prepare", "cut_graph", "cut",
+                               "validate", "parameterize", "optimize",    "pack",      "write"};
 
 /// 1-to-4 midpoint subdivision of a soup (polygons fan-triangulated first): 4x the faces, same
 /// shape and topology. Used to make large meshes from the shared ones for scaling runs.
@@ -127,6 +127,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--no-uv", no_uv, "stop after segmentation (no parameterize / pack)");
   app.add_flag("--no-merge", no_merge, "skip merging");
+  bool no_smooth_seams = false;
+  app.add_flag("--no-smooth-seams", no_smooth_seams, "keep the zig-zag region boundaries");
   app.add_flag("--keep-squeezed", keep_squeezed,
                "do not split (segment) or slit (cut) the charts the map squeezes");
   app.add_option("--max-distortion", max_distortion,
@@ -183,6 +185,7 @@ int main(int argc, char** argv) {
     o.samples = tools::parse_samples("--samples", samples);
     o.refine_samples = refine_samples;
     o.merge = !no_merge;
+    o.smooth_seams = !no_smooth_seams;
     o.threshold = threshold;
     o.small_chart = small_chart;
     o.seed = seed;

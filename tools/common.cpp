@@ -75,6 +75,10 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
       ->check(CLI::Range(0.0, 0.999))
       ->capture_default_str();
   app.add_flag("--no-merge", a.no_merge, "skip region merging (Algorithm 2)");
+  app.add_flag("--no-smooth-seams", a.no_smooth_seams,
+               "keep the zig-zag region boundaries of the Voronoi cells (by default each boundary "
+               "between two junctions becomes a shorter edge path where both regions stay disks "
+               "with the same neighbours)");
   app.add_flag("--keep-squeezed", a.keep_squeezed,
                "keep charts whose map squeezes part of them to almost no UV area (by default "
                "diskify-segment splits them, diskify-cut cuts a slit into them, and both "
@@ -258,6 +262,14 @@ diskify::UvMesh write_cut_files(Run& run, const CommonArgs& a, const std::string
   return uv;
 }
 
+nlohmann::json smooth_json(const diskify::SmoothSeamsResult& s) {
+  return {{"segments", s.segments},         {"loops", s.loops},
+          {"straightened", s.straightened}, {"replacements", s.replacements},
+          {"rejected", s.rejected},         {"passes", s.passes},
+          {"faces_moved", s.faces_moved},   {"length_before", s.length_before},
+          {"length_after", s.length_after}, {"reverted", s.reverted}};
+}
+
 nlohmann::json segment_report(Run& run, const CommonArgs& a, const std::string& output,
                               const diskify::UvMesh& uv) {
   const diskify::SegmentOptions o = segment_options(a);
@@ -278,6 +290,7 @@ nlohmann::json segment_report(Run& run, const CommonArgs& a, const std::string& 
                   {"threshold", s.threshold},
                   {"merge", o.merge},
                   {"small_chart", o.small_chart},
+                  {"smooth_seams", o.smooth_seams},
                   {"seed", o.seed}};
   j["repair"] = repair_json(run.repaired.report);
   j["mesh"] = {{"vertices", mesh.n_vertices()}, {"faces", mesh.n_faces()}};
@@ -288,6 +301,7 @@ nlohmann::json segment_report(Run& run, const CommonArgs& a, const std::string& 
                        {"merges", s.merges},
                        {"small_chart_merges", s.small_merges},
                        {"regions", s.regions}};
+  j["smooth"] = smooth_json(s.smooth);
   j["regions"] = region_statistics(mesh, s.regions);
   j.update(atlas_json(run, a));
   add_common_report(j, run, a, uv);
@@ -313,6 +327,7 @@ nlohmann::json cut_report(Run& run, const CommonArgs& a, const CutArgs& cut_args
                   {"refine_samples", o.segment.refine_samples},
                   {"threshold", c.segmentation.threshold},
                   {"merge", o.segment.merge},
+                  {"smooth_seams", o.segment.smooth_seams},
                   {"prune", o.graph.prune},
                   {"seed", o.segment.seed}};
   j["repair"] = repair_json(run.repaired.report);
@@ -321,6 +336,7 @@ nlohmann::json cut_report(Run& run, const CommonArgs& a, const CutArgs& cut_args
                        {"refined_regions", c.segmentation.refined_regions},
                        {"extra_splits", c.extra_splits},
                        {"regions_used", c.graph.regions}};
+  j["smooth"] = smooth_json(c.segmentation.smooth);
   j["cut"] = {{"segments", c.graph.segments.size()},
               {"tree_segments", c.graph.tree_segments},
               {"cut_segments", c.graph.cut_segments},
@@ -409,6 +425,7 @@ diskify::SegmentOptions segment_options(const CommonArgs& a) {
   o.threshold = a.threshold;
   o.small_chart = a.small_chart;
   o.merge = !a.no_merge;
+  o.smooth_seams = !a.no_smooth_seams;
   o.seed = a.seed;
   return o;
 }

@@ -72,6 +72,7 @@ struct CommonArgs {
   double threshold = -1.0;
   double small_chart = diskify::SegmentOptions{}.small_chart;
   bool no_merge = false;
+  bool no_smooth_seams = false;
   std::uint64_t seed = 0;
   bool quiet = false;
   std::string param = "tutte", boundary = "rounded", pack = "horizon", layout;
@@ -136,6 +137,9 @@ diskify::UvMesh write_cut_files(Run& run, const CommonArgs& args, const std::str
 /// diskify-segment's JSON report of `run`, whose files (write_segment_files) went to `output`
 /// ("" = none were written: "outputs" then lists only the pictures); `uv` is the result's UvMesh
 /// (add_common_report). Ends with "seconds", so call it when every stage is timed.
+/// The "smooth" report object: the counts of the seam straightening.
+nlohmann::json smooth_json(const diskify::SmoothSeamsResult& s);
+
 nlohmann::json segment_report(Run& run, const CommonArgs& args, const std::string& output,
                               const diskify::UvMesh& uv);
 
