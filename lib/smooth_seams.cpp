@@ -28,16 +28,10 @@ namespace diskify {
 
 namespace {
 
-constexpr int kLoopRounds = 3;  ///< straightenings of a closed seam, each from other split points
-
 using OpenMesh::EdgeHandle;
 using OpenMesh::FaceHandle;
 using OpenMesh::HalfedgeHandle;
 using OpenMesh::VertexHandle;
-
-struct Loop {
-  std::size_t first, second;  ///< its two arcs in segments_
-};
 
 struct Segment {
   int a = -1, b = -1;                ///< the two regions, a < b
@@ -74,7 +68,6 @@ class Smoother {
   }
   void next_epoch();
   void find_segments();
-  void split_loop(const Loop& loop, std::vector<HalfedgeHandle> cycle, std::size_t offset);
   void run_passes();
   bool try_segment(Segment& s);
   bool edge_usable(EdgeHandle e, int a, int b) const;
@@ -88,10 +81,10 @@ class Smoother {
   const Mesh& mesh_;
   std::vector<int>& labels_;
   const SmoothSeamsOptions& options_;
-  std::vector<int> size_;          // faces per region
-  std::vector<unsigned> version_;  // bumped when a region changes
+  std::vector<int> size_;              // faces per region
+  double pocket_out_[2] = {0.0, 0.0};  // area of this try's pocket leaving left / right
+  std::vector<unsigned> version_;      // bumped when a region changes
   std::vector<Segment> segments_;
-  std::vector<Loop> loops_;
   // Scratch, stamped with epoch_ (never cleared per try).
   std::uint32_t epoch_ = 0;
   std::vector<std::uint32_t> edge_s_, edge_p_;  // edge on the old / new path
@@ -113,22 +106,6 @@ void Smoother::next_epoch() {
   for (auto* v : {&edge_s_, &edge_p_, &vertex_seen_, &vertex_allowed_, &face_pocket_})
     std::fill(v->begin(), v->end(), 0u);
   epoch_ = 1;
-}
-
-/// Splits a closed seam (halfedges in order, one region on their left) into the loop's two arcs:
-/// from cycle[offset] halfway round, and back.
-void Smoother::split_loop(const Loop& loop, std::vector<HalfedgeHandle> cycle, std::size_t offset) {
-  std::rotate(cycle.begin(), cycle.begin() + std::ptrdiff_t(offset % cycle.size()), cycle.end());
-  const std::size_t half = cycle.size() / 2;
-  Segment& first = segments_[loop.first];
-  Segment& second = segments_[loop.second];
-  first.path.assign(cycle.begin(), cycle.begin() + std::ptrdiff_t(half));
-  second.path.assign(cycle.begin() + std::ptrdiff_t(half), cycle.end());
-  for (Segment* arc : {&first, &second}) {
-    arc->length = 0.0;
-    for (HalfedgeHandle h : arc->path) arc->length += mesh_.calc_edge_length(h);
-    arc->version_a = arc->version_b = ~0u;  // try again
-  }
 }
 
 void Smoother::find_segments() {
@@ -178,17 +155,15 @@ void Smoother::find_segments() {
     }
   }
   result_.segments = segments_.size();
-  // What is left are closed seams through no junction (e.g. the seam between the two caps of a
-  // sphere). Each becomes two arcs between two of its vertices, tried like any segment; run()
-  // moves the two split vertices along the loop between rounds.
+  // What is left are closed seams through no junction (the seam of a closed genus-0 surface in
+  // two regions). They are left alone: a closed curve has no two fixed ends, and shortening it
+  // shrinks one region to a sliver (curve-shortening flow), which no unwrap wants.
   for (auto e : mesh_.edges()) {
     if (!seam[std::size_t(e.idx())] || visited[std::size_t(e.idx())]) continue;
     ++result_.loops;
-    std::vector<HalfedgeHandle> cycle;
     HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
     while (!visited[std::size_t(mesh_.edge_handle(h).idx())]) {
       visited[std::size_t(mesh_.edge_handle(h).idx())] = 1;
-      cycle.push_back(h);
       const VertexHandle x = mesh_.to_vertex_handle(h);
       for (auto g : mesh_.voh_range(x))
         if (seam[std::size_t(mesh_.edge_handle(g).idx())] &&
@@ -197,15 +172,6 @@ void Smoother::find_segments() {
           break;
         }
     }
-    const int la = label(mesh_.face_handle(cycle.front()));
-    const int lb = label(mesh_.opposite_face_handle(cycle.front()));
-    Segment first, second;
-    first.a = second.a = std::min(la, lb);
-    first.b = second.b = std::max(la, lb);
-    loops_.push_back({segments_.size(), segments_.size() + 1});
-    segments_.push_back(std::move(first));
-    segments_.push_back(std::move(second));
-    split_loop(loops_.back(), std::move(cycle), 0);
   }
 }
 
@@ -299,6 +265,7 @@ bool Smoother::collect_pockets(const Segment& s, const std::vector<HalfedgeHandl
   for (HalfedgeHandle h : s.path)
     if (label(mesh_.face_handle(h)) != left) return false;
   pocket_.clear();
+  pocket_out_[0] = pocket_out_[1] = 0.0;
   std::vector<int> stack;
   std::size_t from_left = 0, from_right = 0;
   for (HalfedgeHandle p : path) {
@@ -315,6 +282,7 @@ bool Smoother::collect_pockets(const Segment& s, const std::vector<HalfedgeHandl
       stack.pop_back();
       pocket_.push_back(g.idx());
       face_target_[std::size_t(g.idx())] = target;
+      pocket_out_[side == left ? 0 : 1] += mesh_.calc_face_area(g);
       std::size_t& count = side == left ? from_left : from_right;
       if (++count >= std::size_t(size_[std::size_t(side)])) return false;  // would empty it
       for (auto h : mesh_.fh_range(g)) {
@@ -328,7 +296,15 @@ bool Smoother::collect_pockets(const Segment& s, const std::vector<HalfedgeHandl
       }
     }
   }
-  return !pocket_.empty();
+  if (pocket_.empty()) return false;
+  // The faces that change sides form a strip along the old path: on each side at most
+  // max_strip_width mean edge lengths of the segment wide, on average. Straightening a zig-zag
+  // moves thin strips; this keeps a segment whose two ends are close (two junctions on one
+  // hole) from sweeping a whole region into a sliver.
+  const double mean_edge = s.length / double(s.path.size());
+  const double bound = options_.max_strip_width * mean_edge * s.length;
+  if (pocket_out_[0] > bound || pocket_out_[1] > bound) return false;
+  return true;
 }
 
 /// Can face f (in region X) join region `to` (Y) so that X and Y stay disks, X stays non-empty,
@@ -493,18 +469,6 @@ SmoothSeamsResult Smoother::run() {
   const std::vector<int> original = labels_;
   find_segments();
   run_passes();
-  // A loop's two split vertices stay where they are, so each round moves them a quarter of the
-  // way round (to the middle of its arcs) and straightens again.
-  for (int round = 1; round < kLoopRounds && !loops_.empty(); ++round) {
-    for (const Loop& loop : loops_) {
-      std::vector<HalfedgeHandle> cycle = segments_[loop.first].path;
-      const std::size_t offset = cycle.size() / 2;
-      const auto& second = segments_[loop.second].path;
-      cycle.insert(cycle.end(), second.begin(), second.end());
-      split_loop(loop, std::move(cycle), offset);
-    }
-    run_passes();
-  }
   // Exit check on the regions that changed (linear in the mesh): the local tests above keep them
   // disks, so this never fires; if it did (a bug), the input labels come back unchanged rather
   // than a segmentation that breaks the disk guarantee of every later stage.
@@ -555,6 +519,8 @@ SmoothSeamsResult smooth_seams(const Mesh& mesh, std::vector<int>& labels,
                                                std::to_string(options.max_passes) + ")");
   if (!(options.min_gain >= 0.0 && options.min_gain < 1.0))
     throw Error(ErrorCode::invalid_option, "smooth_seams: min_gain must be in [0, 1)");
+  if (!(options.max_strip_width >= 0.0))
+    throw Error(ErrorCode::invalid_option, "smooth_seams: max_strip_width must be >= 0");
   if (labels.size() != mesh.n_faces())
     throw Error(ErrorCode::internal, "smooth_seams: one label per face expected");
   Smoother smoother(mesh, labels, options);

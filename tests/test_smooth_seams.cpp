@@ -187,29 +187,25 @@ TEST_CASE("smooth_seams: a third region cuts a staircase in two; each part strai
   CHECK(contacts(mesh, labels) == before);
 }
 
-TEST_CASE("smooth_seams: a closed seam around a bar, with a step, becomes a ring") {
+TEST_CASE("smooth_seams: a closed seam without a junction is left alone") {
   // The surface of an 8 x 1 x 1 bar of unit cubes; region 0 is x < 4 plus the top square of
-  // x in [4, 5]: the seam around the bar (no junction) is the ring x = 4 (length 4) with a
-  // detour over that square (+ 2).
+  // x in [4, 5]: the seam around the bar has no junction. Shortening a closed seam would shrink
+  // one region towards a sliver, so it stays as it is.
   const Mesh mesh = checks::build_mesh(fixtures::voxels({"########"}));
-  auto at = [&](OpenMesh::FaceHandle f, bool step) {
-    const Vec3 c = checks::centroid(mesh, f);
-    return c[0] < 4.0 || (step && c[2] > 0.99 && c[0] < 5.0) ? 0 : 1;
-  };
-  std::vector<int> labels(mesh.n_faces()), ring(mesh.n_faces());
+  std::vector<int> labels(mesh.n_faces());
   for (auto f : mesh.faces()) {
-    labels[std::size_t(f.idx())] = at(f, true);
-    ring[std::size_t(f.idx())] = at(f, false);
+    const Vec3 c = checks::centroid(mesh, f);
+    labels[std::size_t(f.idx())] = c[0] < 4.0 || (c[2] > 0.99 && c[0] < 5.0) ? 0 : 1;
   }
   REQUIRE(checks::check_disk_partition(mesh, labels) == 2);
+  const std::vector<int> input = labels;
   const SmoothSeamsResult r = smooth_seams(mesh, labels);
   CHECK(r.segments == 0);
   CHECK(r.loops == 1);
+  CHECK(r.replacements == 0);
   CHECK(r.length_before == doctest::Approx(6.0));
-  CHECK(r.length_after == doctest::Approx(4.0));
-  CHECK(r.faces_moved >= 2);
-  CHECK(labels == ring);
-  CHECK(checks::check_disk_partition(mesh, labels) == 2);
+  CHECK(r.length_after == doctest::Approx(6.0));
+  CHECK(labels == input);
 }
 
 TEST_CASE("smooth_seams: bad options are rejected") {
@@ -276,7 +272,7 @@ TEST_CASE("smooth_seams: every shared mesh keeps disks, neighbours and junctions
     CHECK(m.length_before == doctest::Approx(length));
     CHECK(m.length_after == doctest::Approx(boundary_length(r.mesh, labels)));
     CHECK(m.length_after <= m.length_before);
-    CHECK(m.passes <= 3 * std::size_t(SmoothSeamsOptions{}.max_passes));
+    CHECK(m.passes <= std::size_t(SmoothSeamsOptions{}.max_passes));
     straightened += m.straightened;
     before += m.length_before;
     after += m.length_after;

@@ -13,21 +13,24 @@
 namespace diskify {
 
 struct SmoothSeamsOptions {
-  /// Passes over the boundary segments at most (>= 1), per round (3 rounds when the segmentation
-  /// has closed seams, else 1). The first pass tries every segment; each later one only those
-  /// whose two regions changed since their last try. Every accepted replacement shortens the
-  /// seams, so the passes end on their own long before this cap.
+  /// Passes over the boundary segments at most (>= 1). The first pass tries every segment; each
+  /// later one only those whose two regions changed since their last try. Every accepted
+  /// replacement shortens the seams, so the passes end on their own long before this cap.
   int max_passes = 8;
   /// A replacement path must be shorter than (1 - min_gain) x the segment's length (>= 0): a
   /// relative margin that keeps rounding noise from moving faces back and forth.
   double min_gain = 1e-9;
+  /// The faces a replacement moves form a strip along the old path; on each side its area may
+  /// be at most max_strip_width x (the segment's mean edge length) x (its length) (>= 0), i.e.
+  /// that many edge lengths wide on average. Straightening a zig-zag moves thin strips; the
+  /// bound keeps a segment whose ends are close from sweeping a region into a sliver.
+  double max_strip_width = 2.0;
 };
 
 struct SmoothSeamsResult {
-  std::size_t segments = 0;  ///< boundary segments between two junction vertices
-  std::size_t loops = 0;     ///< closed seams without a junction (each tried as two arcs)
-  std::size_t straightened =
-      0;  ///< segments (or loop arcs) replaced by a shorter path at least once
+  std::size_t segments = 0;      ///< boundary segments between two junction vertices
+  std::size_t loops = 0;         ///< closed seams without a junction (left as they are)
+  std::size_t straightened = 0;  ///< segments replaced by a shorter path at least once
   std::size_t replacements = 0;  ///< accepted replacements over all passes
   std::size_t rejected = 0;      ///< shorter paths found but refused (topology would change)
   std::size_t passes = 0;        ///< passes run
@@ -52,9 +55,8 @@ struct SmoothSeamsResult {
 /// of another region. A replacement is kept only if it completes (the new boundary is P);
 /// otherwise its moves are undone. So the number of regions, their adjacency (which pairs share
 /// an edge, and the connected components of each shared boundary) and every junction stay as
-/// they were, and the total seam length never grows. A closed seam without a junction (two
-/// regions, one inside the other's hole) is split into two arcs at two of its vertices, each
-/// straightened as a segment; two more rounds split it a quarter of the way further round. Cost:
+/// they were, and the total seam length never grows. A closed seam without a junction (a closed
+/// genus-0 surface in two regions) is left alone: shortening it would shrink one region. Cost:
 /// per try, the A* band around S plus the faces moved; deterministic (ties by index). A final
 /// linear check measures every changed region; should one not be a disk (a bug), the input labels
 /// are restored (`reverted`). Throws Error(invalid_option) on bad options.
