@@ -97,7 +97,6 @@ class Smoother {
   std::vector<int> face_target_;
   std::vector<int> pocket_;                 // pocket faces of the current try
   std::vector<std::pair<int, int>> moved_;  // (face, previous label) of this try
-  std::vector<HalfedgeHandle> fan_;         // scratch for can_move
   SmoothSeamsResult result_;
 };
 
