@@ -144,8 +144,13 @@ def test_mixed_polygons_and_skipped_faces():
     assert r.report["repair"]["skipped_small_faces"] == 1
     assert r.report["repair"]["skipped_repeated_index_faces"] == 1
     np.testing.assert_array_equal(r.face, [0, 0, 1, 1, 2, 2, 4])
-    assert r.chart[-1] == -1 and np.all(r.chart[:-1] >= 0)
-    np.testing.assert_array_equal(r.uv[-1], np.zeros((3, 2)))
+    # The skipped face's triangle sits on the vts of a real chart (issue 13): each corner has
+    # the UV its vertex has in a kept triangle of that chart, so it is no UV island of its own.
+    assert np.all(r.chart >= 0)
+    kept = np.flatnonzero(r.chart[:-1] == r.chart[-1])
+    for corner, v in enumerate(r.triangles[-1]):
+        where = [(t, k) for t in kept for k in range(3) if r.triangles[t][k] == v]
+        assert where and any(np.array_equal(r.uv[-1][corner], r.uv[t][k]) for t, k in where)
 
 
 # --- round trips with trimesh-style arrays ------------------------------------------------------
