@@ -84,6 +84,9 @@ CutMeshResult cut_mesh(Mesh& mesh) {
     const HalfedgeHandle prev = mesh.prev_halfedge_handle(h1), next = mesh.next_halfedge_handle(h1);
     const HalfedgeHandle n = mesh.new_edge(mesh.from_vertex_handle(h1), mesh.to_vertex_handle(h1));
     mesh.set_face_handle(n, g);
+    // The corner's own data (halfedge_uv, if any) moves with it. copy_all_properties skips
+    // every property named "h:..." unless told to copy built-ins, and Diskify's are so named.
+    mesh.copy_all_properties(h1, n, true);
     mesh.set_next_halfedge_handle(prev, n);
     mesh.set_next_halfedge_handle(n, next);
     if (mesh.halfedge_handle(g) == h1) mesh.set_halfedge_handle(g, n);

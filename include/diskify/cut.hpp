@@ -25,7 +25,8 @@ struct CutMeshResult {
 /// Splits the mesh along every edge with edge_cut(mesh) set, in place: the second face of each
 /// cut edge gets a new edge (so both become boundary edges), and a vertex whose fan the cut
 /// divides into w wedges gets w - 1 copies (vertex_origin copied, so every new vertex maps to an
-/// input vertex at the same position). Face handles and each face's corner order are kept; cut
+/// input vertex at the same position). Face handles and each face's corner order are kept, and a
+/// corner's new halfedge takes the old one's properties (so halfedge_uv survives a slit); cut
 /// edges may form cycles and touch the mesh boundary. Mesh-boundary edges are ignored.
 CutMeshResult cut_mesh(Mesh& mesh);
 
