@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "detail/chart_energy.hpp"
 #include "detail/chart_split.hpp"
 #include "detail/regions.hpp"
 #include "diskify/dual_graph.hpp"
@@ -27,80 +28,24 @@ namespace {
 using OpenMesh::FaceHandle;
 using OpenMesh::HalfedgeHandle;
 
-/// What one pass over a chart's faces measures.
-struct ChartMeasure {
-  double area3 = 0.0, area_uv = 0.0;
-  double a = 0.0, b = 0.0;  ///< sum A |J|^2, sum A |J^-1|^2 (faces with 3D area)
-  bool collapsed = false;   ///< a face with 3D area has UV area <= 0
+using detail::FaceTerms;
+
+/// What one pass over a chart's faces measures: its energy sums, and the faces that seed splits.
+struct ChartMeasure : detail::ChartEnergy {
   double squeezed_area = 0.0;
   int worst_face = -1;    ///< the most distorted face (at the chart's best scale)
   int squeeze_face = -1;  ///< the most squeezed face
-  double distortion() const {
-    if (collapsed) return std::numeric_limits<double>::infinity();
-    if (!(area3 > 0.0) || !(a > 0.0) || !(b > 0.0)) return 0.0;
-    return std::max(0.0, 2.0 * std::sqrt(a * b) / area3 - 4.0);
-  }
 };
-
-/// Per face: 3D area, signed UV area and |J|^2 (UV over 3D), from the first fundamental forms of
-/// the two triangles (no frame needed): |J|^2 = tr(M3^-1 Muv).
-struct FaceTerms {
-  double area3, area_uv, frob;
-};
-
-FaceTerms face_terms(Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, FaceHandle f) {
-  const HalfedgeHandle h0 = mesh.halfedge_handle(f);
-  const HalfedgeHandle h1 = mesh.next_halfedge_handle(h0);
-  const HalfedgeHandle h2 = mesh.next_halfedge_handle(h1);
-  const Vec3 p0 = mesh.point(mesh.to_vertex_handle(h0));
-  const Vec3 e1 = mesh.point(mesh.to_vertex_handle(h1)) - p0;
-  const Vec3 e2 = mesh.point(mesh.to_vertex_handle(h2)) - p0;
-  const Vec2 f1 = uv[h1] - uv[h0], f2 = uv[h2] - uv[h0];
-  FaceTerms t;
-  t.area3 = 0.5 * OpenMesh::cross(e1, e2).norm();
-  t.area_uv = 0.5 * (f1[0] * f2[1] - f1[1] * f2[0]);
-  const double num = e2.sqrnorm() * f1.sqrnorm() - 2.0 * OpenMesh::dot(e1, e2) * (f1 | f2) +
-                     e1.sqrnorm() * f2.sqrnorm();
-  t.frob = t.area3 > 0.0 ? num / (4.0 * t.area3 * t.area3) : 0.0;
-  return t;
-}
-
-/// Faces whose 3D area is below this fraction of the chart's mean face area carry no energy
-/// (their Jacobian is meaningless) and never seed a split.
-constexpr double kTinyFace = 1e-8;
 
 ChartMeasure measure_chart(Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, const int* faces, int nf,
                            const SplitChartsOptions& options, std::vector<FaceTerms>& terms) {
   ChartMeasure m;
-  terms.resize(static_cast<std::size_t>(nf));
-  for (int i = 0; i < nf; ++i) {
-    terms[i] = face_terms(mesh, uv, FaceHandle(faces[i]));
-    m.area3 += terms[i].area3;
-    m.area_uv += std::abs(terms[i].area_uv);
-  }
-  const double tiny = kTinyFace * m.area3 / nf;
-  for (int i = 0; i < nf; ++i) {
-    const FaceTerms& t = terms[i];
-    if (!(t.area3 > tiny)) continue;
-    if (!(t.area_uv > 0.0)) {
-      m.collapsed = true;
-      continue;
-    }
-    const double det = t.area_uv / t.area3;
-    m.a += t.area3 * t.frob;
-    m.b += t.area3 * t.frob / (det * det);
-  }
-  // The best uniform scale s (s^4 = b / a) and each face's energy excess there.
-  const double s2 = m.a > 0.0 && m.b > 0.0 ? std::sqrt(m.b / m.a) : 1.0;
+  static_cast<detail::ChartEnergy&>(m) = detail::chart_energy(mesh, uv, faces, nf, terms);
   double worst = -1.0, tightest = std::numeric_limits<double>::infinity();
   for (int i = 0; i < nf; ++i) {
     const FaceTerms& t = terms[i];
-    if (!(t.area3 > tiny)) continue;
-    double excess = std::numeric_limits<double>::infinity();
-    if (t.area_uv > 0.0) {
-      const double det = t.area_uv / t.area3;
-      excess = s2 * t.frob + t.frob / (s2 * det * det) - 4.0;
-    }
+    if (!(t.area3 > m.tiny)) continue;
+    const double excess = m.excess(t);
     if (excess > worst) {
       worst = excess;
       m.worst_face = faces[i];
@@ -146,6 +91,7 @@ std::size_t unwrap_without_overlap(Mesh& mesh, const ParameterizeOptions& param,
   if (param.method == ParamMethod::slim) {
     ParameterizeOptions guarded = param;
     guarded.slim_guard = true;
+    guarded.warm_start = false;  // the guard needs a bijective start
     accumulate(total, parameterize_regions(mesh, guarded, redo));
     redo.clear();
     for (const ChartOverlap& o : find_chart_overlaps(mesh, &regions)) redo.push_back(o.region);
@@ -179,6 +125,8 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
                                const SplitChartsOptions& options) {
   check_options(options);
   SplitChartsResult result;
+  ParameterizeOptions redo = param;
+  redo.warm_start = options.warm_start;
   auto region = face_region(mesh);
   auto uv = halfedge_uv(mesh);
   std::unique_ptr<DualGraph> dual;
@@ -331,7 +279,7 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
     distortion.resize(static_cast<std::size_t>(k), 0.0);
     area.resize(static_cast<std::size_t>(k), 0.0);
     std::sort(changed.begin(), changed.end());
-    accumulate(result.parameterization, parameterize_regions(mesh, param, changed));
+    accumulate(result.parameterization, parameterize_regions(mesh, redo, changed));
     check = changed;
     flagged = flag();
   }

@@ -63,6 +63,10 @@ struct ParameterizeOptions {
   /// the unguarded optimum overlaps; split_charts and the cut pipeline use it only for charts
   /// whose unguarded map overlaps (overlap.hpp).
   bool slim_guard = false;
+  /// slim: start from the chart's current UVs (halfedge_uv, e.g. an earlier map of the same
+  /// faces before a slit) when every one of its triangles has positive UV area, instead of the
+  /// mean-value map; a chart with a flipped or collapsed triangle gets the usual start.
+  bool warm_start = false;
 };
 
 struct ParameterizeResult {

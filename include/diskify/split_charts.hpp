@@ -28,7 +28,12 @@ struct SplitChartsOptions {
   bool split_squeezed = true;
   double squeeze_ratio = 1e-8;
   double squeeze_fraction = 0.001;
-  int max_rounds = 6;      ///< split / unwrap rounds at most (>= 0; 0 = only measure)
+  int max_rounds = 6;  ///< split / unwrap rounds at most (>= 0; 0 = only measure)
+  /// slim: the pieces of a split chart start from the chart's map (ParameterizeOptions::
+  /// warm_start) instead of a fresh mean-value map. Off by default: on airplane, beast_quads,
+  /// cow and kitten it cut the optimization's seconds by 1.3x but raised the mean area / angle
+  /// distortion from 0.106 / 0.248 to 0.121 / 0.281 (BENCHMARKS.md).
+  bool warm_start = false;
   std::uint64_t seed = 0;  ///< seeds the fallback splits
 };
 

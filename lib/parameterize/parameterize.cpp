@@ -360,9 +360,25 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
                 ? BoundaryShape::circle
                 : (options.boundary == BoundaryShape::rounded ? BoundaryShape::ellipse
                                                               : options.boundary);
-        place_boundary(chart, start, ws, local_uv);
-        if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why))
-          param::tutte(chart, start, ws, local_uv);
+        bool warm = false;
+        if (options.warm_start) {
+          for (int i = 0; i < nf; ++i) {
+            HalfedgeHandle h = mesh.halfedge_handle(FaceHandle(faces[i]));
+            for (int c = 0; c < 3; ++c, h = mesh.next_halfedge_handle(h))
+              local_uv[chart.triangles[i][c]] = uv[h];
+          }
+          warm = true;
+          for (const auto& t : chart.triangles)
+            if (!(signed_area(local_uv[t[0]], local_uv[t[1]], local_uv[t[2]]) > 0.0)) {
+              warm = false;
+              break;
+            }
+        }
+        if (!warm) {
+          place_boundary(chart, start, ws, local_uv);
+          if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why))
+            param::tutte(chart, start, ws, local_uv);
+        }
         const auto begin = std::chrono::steady_clock::now();
         const bool ok = param::run_slim(chart, options, ws, local_uv, slim_stats);
         result.optimize_seconds +=
