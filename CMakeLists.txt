@@ -69,6 +69,7 @@ add_library(diskify STATIC
   lib/detail/chart_split.cpp
   lib/overlap.cpp
   lib/split_charts.cpp
+  lib/cone_cuts.cpp
   lib/atlas.cpp
 )
 add_library(diskify::diskify ALIAS diskify)

@@ -144,6 +144,15 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
           result.parameterization = result.squeeze.parameterization;
         }
       }
+      if (std::isfinite(options.cones.seam_weight)) {
+        result.cones = cut_to_cones(mesh, options.parameterize, options.cones);
+        const ParameterizeResult& p = result.cones.parameterization;
+        optimize += p.optimize_seconds;
+        result.parameterization.slim_iterations += p.slim_iterations;
+        result.parameterization.slim_factorizations += p.slim_factorizations;
+        result.parameterization.fallbacks += p.fallbacks;
+        if (result.cones.branches > 0) count_uv_triangles(mesh, result.parameterization);
+      }
       // One disk per component cannot be split: a disk whose map overlaps itself is unwrapped
       // again without overlap.
       std::vector<int> overlapping;

@@ -19,6 +19,8 @@ add_executable(diskify_tests
   test_plot.cpp
   test_squeeze.cpp
   test_atlas.cpp
+  test_cone_cuts.cpp
+  test_slim.cpp
   test_threads.cpp
   test_fuzz_regressions.cpp
 )

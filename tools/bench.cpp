@@ -80,6 +80,8 @@ int main(int argc, char** argv) {
   std::vector<int> levels{0};
   bool no_uv = false, no_merge = false, keep_squeezed = false;
   std::string max_distortion = "auto";
+  std::string seam_weight = "auto";
+  bool warm_start = false;
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
   std::uint64_t seed = 0;
@@ -133,6 +135,13 @@ int main(int argc, char** argv) {
                  "segment pipeline: distortion bound of the chart split (a number, none, or auto: "
                  "as diskify-segment, per method)")
       ->capture_default_str();
+  app.add_option("--seam-weight", seam_weight,
+                 "cut pipeline: weight of the branches to the cones (a number, none, or auto: as "
+                 "diskify-cut, per method)")
+      ->capture_default_str();
+  app.add_flag("--warm-start", warm_start,
+               "slim: unwrap the pieces of a split chart from the chart's map, not from a fresh "
+               "start (to measure the warm start)");
   app.add_option("--slim-iterations", slim_iterations, "slim: iterations per chart at most")
       ->capture_default_str();
   app.add_option("--slim-tolerance", slim_tolerance, "slim: relative energy decrease to stop at")
@@ -174,6 +183,9 @@ int main(int argc, char** argv) {
     base_atlas.parameterize.slim_tolerance = slim_tolerance;
     base_atlas.split.max_distortion =
         tools::parse_max_distortion(max_distortion, base_atlas.parameterize.method);
+    base_atlas.split.warm_start = warm_start;
+    base_atlas.cones.seam_weight =
+        tools::parse_seam_weight(seam_weight, base_atlas.parameterize.method);
     diskify::CutOptions base;
     base.graph.weight = diskify::parse_boundary_weight(weight);
     const tools::Pipeline base_mode =
@@ -213,6 +225,8 @@ int main(int argc, char** argv) {
         c.atlas.parameterize.method = diskify::parse_param_method(me);
         c.atlas.split.max_distortion =
             tools::parse_max_distortion(max_distortion, c.atlas.parameterize.method);
+        c.atlas.cones.seam_weight =
+            tools::parse_seam_weight(seam_weight, c.atlas.parameterize.method);
         if (pr == "voronoi" || pr == "voronoi-iter") {
           // The baselines stay the paper's: no squeezed, distorted or overlapping chart splits.
           c.mode = tools::Pipeline::segment;

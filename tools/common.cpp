@@ -152,8 +152,11 @@ double default_max_distortion(diskify::ParamMethod method) {
                                               : std::numeric_limits<double>::infinity();
 }
 
-double parse_max_distortion(const std::string& value, diskify::ParamMethod method) {
-  if (value == "auto") return default_max_distortion(method);
+namespace {
+
+/// A number >= 0, "none" (+inf) or "auto" (`automatic`); `option` names the flag in errors.
+double parse_bound(const std::string& value, double automatic, const char* option) {
+  if (value == "auto") return automatic;
   if (value == "none") return std::numeric_limits<double>::infinity();
   std::size_t used = 0;
   double d = -1.0;
@@ -165,8 +168,23 @@ double parse_max_distortion(const std::string& value, diskify::ParamMethod metho
   if (used != value.size() || !(d >= 0.0) || !std::isfinite(d))
     throw diskify::Error(
         diskify::ErrorCode::invalid_option,
-        "--max-distortion: expected a number >= 0, 'none' or 'auto', got '" + value + "'");
+        std::string(option) + ": expected a number >= 0, 'none' or 'auto', got '" + value + "'");
   return d;
+}
+
+}  // namespace
+
+double parse_max_distortion(const std::string& value, diskify::ParamMethod method) {
+  return parse_bound(value, default_max_distortion(method), "--max-distortion");
+}
+
+double default_seam_weight(diskify::ParamMethod method) {
+  return method == diskify::ParamMethod::slim ? kDefaultSeamWeight
+                                              : std::numeric_limits<double>::infinity();
+}
+
+double parse_seam_weight(const std::string& value, diskify::ParamMethod method) {
+  return parse_bound(value, default_seam_weight(method), "--seam-weight");
 }
 
 void add_cut_options(CLI::App& app, CutArgs& c) {
@@ -176,6 +194,17 @@ void add_cut_options(CLI::App& app, CutArgs& c) {
       ->check(CLI::IsMember({"length", "sharpness"}))
       ->capture_default_str();
   app.add_flag("--no-prune", c.no_prune, "keep dangling branches of the cut (longer cut)");
+}
+
+void add_cone_options(CLI::App& app, CommonArgs& a) {
+  app.add_option("--seam-weight", a.seam_weight,
+                 "after the first map, add cut branches from the disk's boundary to the vertex "
+                 "it distorts most, each kept only if it lowers the map's distortion energy by "
+                 "more than LAMBDA x its length (lengths over the square root of the mesh's "
+                 "area); a number >= 0, none (no branches), or auto (" +
+                     std::to_string(kDefaultSeamWeight).substr(0, 4) +
+                     " for slim, none for the other methods)")
+      ->capture_default_str();
 }
 
 diskify::CutOptions cut_options(const CommonArgs& a, const CutArgs& c) {
@@ -192,6 +221,7 @@ AtlasOptions atlas_options(const CommonArgs& a) {
   o.parameterize.slim_iterations = a.slim_iterations;
   o.parameterize.slim_tolerance = a.slim_tolerance;
   o.split.max_distortion = parse_max_distortion(a.max_distortion, o.parameterize.method);
+  o.cones.seam_weight = parse_seam_weight(a.seam_weight, o.parameterize.method);
   o.parameterize.boundary = diskify::parse_boundary_shape(a.boundary);
   o.split_squeezed = !a.keep_squeezed;
   o.pack.method = diskify::parse_pack_method(a.pack);
@@ -330,6 +360,16 @@ nlohmann::json cut_report(Run& run, const CommonArgs& a, const CutArgs& cut_args
               {"cut_length", c.graph.cut_length},
               {"cut_length_normalized", c.graph.cut_length / sqrt_area},
               {"disks", c.components}};
+  const auto& cones = run.cones;
+  const double lambda = parse_seam_weight(a.seam_weight, diskify::parse_param_method(a.param));
+  j["cones"] = {{"seam_weight", std::isfinite(lambda) ? nlohmann::json(lambda) : "none"},
+                {"tried", cones.tried},
+                {"branches", cones.branches},
+                {"rejected_overlaps", cones.rejected_overlaps},
+                {"branch_edges", cones.branch_edges},
+                {"branch_length_normalized", cones.branch_length},
+                {"energy_before", cones.energy_before},
+                {"energy_after", cones.energy_after}};
   j.update(atlas_json(run, a));
   add_common_report(j, run, a, uv);
   j["seconds"] = seconds_json(run.seconds);

@@ -84,6 +84,7 @@ struct CommonArgs {
   bool keep_squeezed = false;           ///< do not split (segment) or slit (cut) squeezed charts
   bool reorient = false;                ///< write the faces repair reoriented in their new winding
   std::string max_distortion = "auto";  ///< a number >= 0, "none", or "auto" (per method)
+  std::string seam_weight = "auto";     ///< diskify-cut: a number >= 0, "none", or "auto"
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
 };
@@ -100,6 +101,14 @@ inline constexpr double kDefaultMaxDistortion = 1.0;
 /// Parses --max-distortion: a number >= 0, "none" (+inf) or "auto" (default_max_distortion).
 double parse_max_distortion(const std::string& value, diskify::ParamMethod method);
 
+/// The default seam weight of diskify-cut's branches to the cones for a method:
+/// kDefaultSeamWeight for slim, none (+inf: no branches) for the other methods.
+double default_seam_weight(diskify::ParamMethod method);
+inline constexpr double kDefaultSeamWeight = 0.5;
+
+/// Parses --seam-weight: a number >= 0, "none" (+inf) or "auto" (default_seam_weight).
+double parse_seam_weight(const std::string& value, diskify::ParamMethod method);
+
 /// diskify-cut's own options, beyond CommonArgs.
 struct CutArgs {
   std::string weight = "length";
@@ -108,6 +117,9 @@ struct CutArgs {
 
 /// Declares diskify-cut's own options on `app`.
 void add_cut_options(CLI::App& app, CutArgs& args);
+
+/// Declares --seam-weight (diskify-cut, diskify-bench) into args.seam_weight.
+void add_cone_options(CLI::App& app, CommonArgs& args);
 
 /// The options of diskify-cut's pipeline: segment_options, and the cut graph's weight and
 /// pruning. Throws Error(invalid_option) naming the option for a bad value.

@@ -74,5 +74,6 @@ int main(int argc, char** argv) {
   tools::CutArgs c;
   tools::add_common_options(app, a, "<input name>_cut.obj in the current folder");
   tools::add_cut_options(app, c);
+  tools::add_cone_options(app, a);
   return tools::tool_main(app, argc, argv, "diskify-cut", [&] { return run(a, c); });
 }

@@ -8,10 +8,12 @@
 /// applies the documented fallbacks, so that a caller gets the tools' result without a tool.
 
 #include <functional>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "diskify/cone_cuts.hpp"
 #include "diskify/cut.hpp"
 #include "diskify/io.hpp"
 #include "diskify/mesh.hpp"
@@ -48,6 +50,13 @@ struct AtlasOptions {
   /// Pipeline::segment: the distortion bound and the overlap test of split_charts (its seed is
   /// replaced by cut.segment.seed, its squeeze test by split_squeezed and squeeze).
   SplitChartsOptions split;
+  /// Pipeline::cut: cut branches to the cones after the first map (cone_cuts.hpp), when
+  /// cones.seam_weight is finite; off by default here (the tools turn it on for slim).
+  ConeCutOptions cones = [] {
+    ConeCutOptions c;
+    c.seam_weight = std::numeric_limits<double>::infinity();
+    return c;
+  }();
   PackOptions pack;
   bool unwrap = true;  ///< false: stop after the segmentation or the cut (no UVs, no packing)
   /// Called when a stage starts, with its name ("repair", "voronoi", ..., "pack"); may be empty.
@@ -63,6 +72,7 @@ struct AtlasResult {
   SplitChartsResult split;              ///< Pipeline::segment
   /// Pipeline::cut: disks whose map overlapped itself, unwrapped again without overlap.
   std::size_t overlap_fixes = 0;
+  ConeCutResult cones;  ///< Pipeline::cut: the branches to the cones
   PackResult packing;
   /// Why the grid packing was used instead of the requested packer (the charts could not fit at
   /// the requested padding and resolution), or empty.

@@ -349,7 +349,10 @@ struct ToolArgs {
 
   explicit ToolArgs(const std::string& tool) : pipeline(diskify::parse_pipeline(tool)) {
     tools::add_common_options(app, common, "none (the module writes files only when asked)");
-    if (pipeline == diskify::Pipeline::cut) tools::add_cut_options(app, cut);
+    if (pipeline == diskify::Pipeline::cut) {
+      tools::add_cut_options(app, cut);
+      tools::add_cone_options(app, common);
+    }
   }
   const char* tool_name() const {
     return pipeline == diskify::Pipeline::cut ? "diskify-cut" : "diskify-segment";
