@@ -48,8 +48,8 @@ using OpenMesh::HalfedgeHandle;
 using OpenMesh::VertexHandle;
 
 constexpr double kPi = 3.14159265358979323846;
-const ParamMethod kAllMethods[] = {ParamMethod::tutte, ParamMethod::mvc, ParamMethod::harmonic,
-                                   ParamMethod::lscm, ParamMethod::arap};
+const ParamMethod kAllMethods[] = {ParamMethod::tutte, ParamMethod::mvc,  ParamMethod::harmonic,
+                                   ParamMethod::lscm,  ParamMethod::arap, ParamMethod::slim};
 
 /// Deterministic generator for the jittered test meshes.
 struct Lcg {
@@ -940,7 +940,7 @@ TEST_CASE("methods: the disks of cut_to_disk and many small charts") {
         CHECK(result.flipped_triangles == 0);
         CHECK(result.degenerate_triangles == 0);
       }
-      if (m == ParamMethod::arap) CHECK(result.flipped_triangles == 0);
+      if (m == ParamMethod::arap || m == ParamMethod::slim) CHECK(result.flipped_triangles == 0);
     }
 }
 
@@ -970,7 +970,8 @@ TEST_CASE("methods: every shared mesh, every method (when DISKIFY_SHARED_MESHES 
       INFO(diskify::to_string(m));
       const ParameterizeResult result = diskify::parameterize(mesh, with(m));
       const Recount r = check_truthful(mesh, result);
-      if (m == ParamMethod::tutte || m == ParamMethod::mvc || m == ParamMethod::arap)
+      if (m == ParamMethod::tutte || m == ParamMethod::mvc || m == ParamMethod::arap ||
+          m == ParamMethod::slim)
         for (std::size_t c = 0; c < degenerate_chart.size(); ++c)
           if (!degenerate_chart[c]) CHECK(r.flipped_per_region[c] == 0);
     }

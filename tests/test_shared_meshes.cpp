@@ -15,6 +15,7 @@
 
 #include "checks.hpp"
 #include "diskify/io.hpp"
+#include "diskify/metrics.hpp"
 #include "diskify/repair.hpp"
 #include "fixtures.hpp"
 
@@ -182,6 +183,9 @@ int check_uv_output(const std::string& input, const fs::path& dir, const char* t
   }
   CHECK(clockwise == (reorient ? 0 : reoriented));
   CHECK(zero == 0);
+  // No two UV triangles cover the same texel (diskify-eval's raster at 1024).
+  const diskify::Metrics m = diskify::evaluate(soup, diskify::read_uv_obj(out));
+  CHECK(m.overlap == 0.0);
   return charts;
 }
 

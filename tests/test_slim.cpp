@@ -1,0 +1,207 @@
+// Tests of the slim method (symmetric Dirichlet, free boundary, flip-free line search), the
+// overlap test and the distortion-bounded chart splits.
+
+#include <doctest/doctest.h>
+
+#include "checks.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "diskify/atlas.hpp"
+#include "diskify/overlap.hpp"
+#include "diskify/parameterize.hpp"
+#include "diskify/repair.hpp"
+#include "diskify/segment.hpp"
+#include "diskify/split_charts.hpp"
+#include "diskify/topology.hpp"
+#include "fixtures.hpp"
+
+namespace {
+
+using diskify::Mesh;
+using diskify::ParameterizeOptions;
+using diskify::Vec2;
+using diskify::Vec3;
+
+ParameterizeOptions slim(int iterations = 20, double tolerance = 1e-3) {
+  ParameterizeOptions p;
+  p.method = diskify::ParamMethod::slim;
+  p.slim_iterations = iterations;
+  p.slim_tolerance = tolerance;
+  return p;
+}
+
+/// One region over the whole mesh (a disk).
+Mesh one_chart(const diskify::Soup& soup) {
+  Mesh mesh = diskify::repair(soup).mesh;
+  checks::set_regions(mesh, [](int, const Vec3&) { return 0; });
+  return mesh;
+}
+
+/// A half cylinder of radius 1 (a developable disk).
+diskify::Soup half_cylinder(int nu = 16, int nv = 8) {
+  const double pi = 3.14159265358979323846;
+  return fixtures::grid(nu, nv, false, false, [&](int i, int j) {
+    const double u = pi * i / nu;
+    return Vec3(std::cos(u), std::sin(u), 0.3 * j);
+  });
+}
+
+std::size_t flips(Mesh& mesh) {
+  diskify::ParameterizeResult counts;
+  diskify::count_uv_triangles(mesh, counts);
+  return counts.flipped_triangles;
+}
+
+}  // namespace
+
+TEST_CASE("slim: a planar disk comes out isometric, a developable one nearly so") {
+  SUBCASE("a flat grid: distortion 0 to 1e-6 from the mean-value start on the ellipse") {
+    Mesh mesh = one_chart(fixtures::disk(8));
+    const diskify::ParameterizeResult r = diskify::parameterize(mesh, slim(200, 0.0));
+    CHECK(r.flipped_triangles == 0);
+    CHECK(r.slim_energy_end <= r.slim_energy_start);
+    CHECK(r.slim_energy_end == doctest::Approx(4.0).epsilon(1e-6));
+    CHECK(diskify::chart_distortions(mesh)[0] < 1e-6);
+  }
+  SUBCASE("a half cylinder: distortion below 1e-2 at the defaults, 1e-5 when run to the end") {
+    Mesh mesh = one_chart(half_cylinder());
+    const diskify::ParameterizeResult r = diskify::parameterize(mesh, slim());
+    CHECK(r.flipped_triangles == 0);
+    CHECK(diskify::chart_distortions(mesh)[0] < 1e-2);
+    diskify::parameterize(mesh, slim(200, 0.0));
+    CHECK(diskify::chart_distortions(mesh)[0] < 1e-5);
+  }
+}
+
+TEST_CASE("slim: the energy never rises with more iterations, and no triangle ever flips") {
+  Mesh base = diskify::repair(fixtures::icosphere(3)).mesh;
+  diskify::segment(base);
+  double previous = std::numeric_limits<double>::infinity();
+  for (int iterations : {0, 1, 2, 4, 8, 16}) {
+    CAPTURE(iterations);
+    Mesh mesh = base;
+    const diskify::ParameterizeResult r = diskify::parameterize(mesh, slim(iterations, 0.0));
+    CHECK(r.flipped_triangles == 0);
+    CHECK(r.slim_energy_end <= r.slim_energy_start);
+    if (iterations == 0) CHECK(r.slim_energy_end == r.slim_energy_start);
+    CHECK(r.slim_energy_end <= previous);
+    previous = r.slim_energy_end;
+  }
+}
+
+TEST_CASE("overlap: a flipped triangle and a boundary that crosses itself are found") {
+  // A fan of four triangles around vertex 4 of a square.
+  diskify::Soup soup;
+  soup.points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0), Vec3(0.5, 0.5, 0)};
+  for (const auto& t : std::vector<std::vector<int>>{{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}})
+    soup.add_face(t);
+  Mesh mesh = one_chart(soup);
+  auto uv = diskify::halfedge_uv(mesh);
+  auto place = [&](const std::vector<Vec2>& at) {
+    for (auto f : mesh.faces())
+      for (auto h : mesh.fh_range(f)) uv[h] = at[mesh.to_vertex_handle(h).idx()];
+  };
+  place({Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1), Vec2(0.5, 0.5)});
+  CHECK(diskify::find_chart_overlaps(mesh).empty());
+  // The centre moved outside: the triangle (3, 0, 4) turns over.
+  place({Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1), Vec2(-0.5, 0.5)});
+  const auto flipped = diskify::find_chart_overlaps(mesh);
+  REQUIRE(flipped.size() == 1);
+  CHECK(flipped[0].region == 0);
+  CHECK(flipped[0].kind == diskify::OverlapKind::flip);
+
+  // A strip wound 1.2 times around a circle: no triangle flips, but its ends overlap.
+  const int n = 40;
+  Mesh strip =
+      one_chart(fixtures::grid(n, 1, false, false, [](int i, int j) { return Vec3(i, j, 0.0); }));
+  auto suv = diskify::halfedge_uv(strip);
+  auto wind = [&](double sign) {
+    for (auto v : strip.vertices()) {
+      const Vec3 p = strip.point(v);
+      const double theta = 2.0 * 3.14159265358979323846 * 1.2 * p[0] / n, r = 2.0 + 0.5 * p[1];
+      for (auto h : strip.vih_range(v))
+        if (!strip.is_boundary(h)) suv[h] = Vec2(r * std::cos(theta), sign * r * std::sin(theta));
+    }
+  };
+  wind(1.0);
+  if (flips(strip) > 0) wind(-1.0);  // the mirror image winds the other way round
+  REQUIRE(flips(strip) == 0);
+  const auto crossing = diskify::find_chart_overlaps(strip);
+  REQUIRE(crossing.size() == 1);
+  CHECK(crossing[0].kind == diskify::OverlapKind::boundary);
+  // Wound 0.8 times, the same strip does not touch itself.
+  Mesh open =
+      one_chart(fixtures::grid(n, 1, false, false, [](int i, int j) { return Vec3(i, j, 0.0); }));
+  auto ouv = diskify::halfedge_uv(open);
+  for (const double sign : {1.0, -1.0}) {
+    for (auto v : open.vertices()) {
+      const Vec3 p = open.point(v);
+      const double theta = 2.0 * 3.14159265358979323846 * 0.8 * p[0] / n, r = 2.0 + 0.5 * p[1];
+      for (auto h : open.vih_range(v))
+        if (!open.is_boundary(h)) ouv[h] = Vec2(r * std::cos(theta), sign * r * std::sin(theta));
+    }
+    if (flips(open) == 0) break;
+  }
+  REQUIRE(flips(open) == 0);
+  CHECK(diskify::find_chart_overlaps(open).empty());
+}
+
+TEST_CASE("split_charts: every chart under the bound, every chart a disk, no overlap") {
+  Mesh mesh = diskify::repair(fixtures::icosphere(3)).mesh;
+  diskify::SegmentOptions seg;
+  seg.samples = 2;
+  diskify::segment(mesh, seg);
+  const ParameterizeOptions param = slim();
+  diskify::parameterize(mesh, param);
+  const std::vector<double> before = diskify::chart_distortions(mesh);
+  diskify::SplitChartsOptions options;
+  options.max_distortion = 0.05;
+  const diskify::SplitChartsResult r = diskify::split_charts(mesh, param, options);
+  const std::vector<double> after = diskify::chart_distortions(mesh);
+  CHECK(after.size() == r.charts);
+  CHECK(r.charts > before.size());
+  for (std::size_t c = 0; c < after.size(); ++c) {
+    CAPTURE(c);
+    if (r.remaining_distorted == 0) CHECK(after[c] <= options.max_distortion);
+  }
+  CHECK(r.max_chart_distortion == doctest::Approx(*std::max_element(after.begin(), after.end())));
+  CHECK(diskify::find_chart_overlaps(mesh).empty());
+  CHECK(flips(mesh) == 0);
+  auto region = diskify::face_region(mesh);
+  std::vector<std::vector<int>> faces(r.charts);
+  for (auto f : mesh.faces()) faces[static_cast<std::size_t>(region[f])].push_back(f.idx());
+  for (const auto& members : faces) CHECK(checks::is_disk(mesh, members));
+  // No bound: nothing is split for distortion.
+  Mesh again = diskify::repair(fixtures::icosphere(3)).mesh;
+  diskify::segment(again, seg);
+  diskify::parameterize(again, param);
+  const diskify::SplitChartsResult none = diskify::split_charts(again, param, {});
+  CHECK(none.charts == before.size());
+}
+
+TEST_CASE("slim atlas: the same seed gives the same UVs, bit for bit") {
+  const diskify::Soup soup = fixtures::double_torus();
+  for (diskify::Pipeline pipeline : {diskify::Pipeline::segment, diskify::Pipeline::cut}) {
+    CAPTURE(std::string(diskify::to_string(pipeline)));
+    diskify::AtlasOptions options;
+    options.pipeline = pipeline;
+    options.parameterize = slim();
+    options.split.max_distortion = 1.0;
+    options.cones.seam_weight = 0.5;
+    diskify::AtlasResult a, b;
+    diskify::make_atlas(soup, options, a);
+    diskify::make_atlas(soup, options, b);
+    auto ua = diskify::halfedge_uv(a.repaired.mesh), ub = diskify::halfedge_uv(b.repaired.mesh);
+    REQUIRE(a.repaired.mesh.n_halfedges() == b.repaired.mesh.n_halfedges());
+    std::size_t differ = 0;
+    for (auto h : a.repaired.mesh.halfedges())  // corners only: boundary halfedges have no UV
+      if (!a.repaired.mesh.is_boundary(h)) differ += ua[h] == ub[h] ? 0 : 1;
+    CHECK(differ == 0);
+    CHECK(a.parameterization.flipped_triangles == 0);
+  }
+}
