@@ -206,6 +206,9 @@ constexpr int kMaxAttempts = 80;
 /// few charts, and a scale that no order packs costs one packing per order (1280 icosphere
 /// patches: 2.8 s with four orders, 0.9 s with one).
 constexpr int kMaxOrderedCharts = 256;
+/// A chart's density from its areas is used only up to this multiple of its density from its
+/// edge lengths (the two agree within the map's distortion; far beyond, the map collapsed).
+constexpr double kMaxAreaDensityRatio = 1e3;
 /// A UV may leave [0,1] by this much through rounding before it is clamped; more is a bug.
 constexpr double kClampSlack = 1e-9;
 
@@ -343,13 +346,25 @@ Chart make_chart(Mesh& mesh, const OpenMesh::FProp<int>& region, const OpenMesh:
     length3 += (p1 - p0).norm() + (p2 - p1).norm() + (p0 - p2).norm();
     length_uv += (q1 - q0).norm() + (q2 - q1).norm() + (q0 - q2).norm();
   }
-  if (area3 > 0.0 && area_uv > 0.0)
-    chart.density = std::sqrt(area3 / area_uv);
-  else if (length3 > 0.0 && length_uv > 0.0)
-    chart.density = length3 / length_uv;  // a sliver: keep its length instead
+  // A map that collapsed the chart (UV area vanishing next to its UV lengths) would get a density
+  // out of all proportion, +inf once the UV area underflows (then NaN UVs: "chart 70 has a UV
+  // outside the unit square", arap on an office chair): it is sized by its lengths instead.
+  const double by_length = length3 > 0.0 && length_uv > 0.0 ? length3 / length_uv : 0.0;
+  const double by_area = area3 > 0.0 && area_uv > 0.0 ? std::sqrt(area3 / area_uv) : 0.0;
+  if (by_area > 0.0 && std::isfinite(by_area) &&
+      !(std::isfinite(by_length) && by_area > kMaxAreaDensityRatio * by_length))
+    chart.density = by_area;
+  else if (by_length > 0.0 && std::isfinite(by_length))
+    chart.density = by_length;  // a sliver: keep its length instead
   else
     chart.density = 0.0;  // no extent in 3D or in UV: a point
-  chart.area = chart.density * chart.density * area_uv;
+  // Coordinates near the double range: scaled down until every density x UV stays finite.
+  double largest = 0.0;
+  for (int i = 0; i < n_faces; ++i)
+    for (HalfedgeHandle h : mesh.fh_range(FaceHandle(faces[i])))
+      largest = std::max({largest, std::abs(uv[h][0]), std::abs(uv[h][1])});
+  if (largest > 0.0 && !(chart.density * largest < 0x1p1000)) chart.density = 0x1p1000 / largest;
+  chart.area = chart.density * (chart.density * area_uv);  // density^2 alone may overflow
 
   // An edge is interior to the chart when the face across it is in the chart and agrees on
   // both corner UVs. When every UV triangle turns the same way, the union of the triangles is

@@ -626,3 +626,41 @@ TEST_CASE("pack: horizon drops small charts into the holes under a round chart")
   INFO("small charts under the big one's arc: " << under << ", utilization " << result.utilization);
   CHECK(under >= 2);
 }
+
+TEST_CASE("pack: charts with extreme UV scales stay in the unit square") {
+  // The UVs a free-boundary map may leave on a tiny or degenerate chart: an area that underflows
+  // to a subnormal (a density of +inf), coordinates near overflow, a sliver, far from the origin.
+  const std::vector<std::array<Vec2, 3>> cases = {
+      {Vec2(0, 0), Vec2(1e-160, 0), Vec2(0, 1e-160)},
+      {Vec2(0, 0), Vec2(1e-300, 0), Vec2(0, 1e-300)},
+      {Vec2(0, 0), Vec2(1e300, 0), Vec2(0, 1e300)},
+      {Vec2(1e200, 1e200), Vec2(1e200 + 1e190, 1e200), Vec2(1e200, 1e200 + 1e190)},
+      {Vec2(0, 0), Vec2(1, 0), Vec2(0.5, 1e-300)},
+      {Vec2(0, 0), Vec2(1e-300, 0), Vec2(2e-300, 0)},
+      {Vec2(0, 0), Vec2(1, 0), Vec2(2, 0)},
+  };
+  for (PackMethod method : {PackMethod::horizon, PackMethod::skyline, PackMethod::grid})
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      CAPTURE(i);
+      const std::string name = diskify::to_string(method);
+      CAPTURE(name);
+      diskify::Soup s;
+      s.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}};
+      s.add_face({0, 1, 2});
+      s.add_face({3, 4, 5});
+      Mesh mesh = build_mesh(s);
+      set_regions(mesh, [](int f, const Vec3&) { return f; });
+      diskify::parameterize_tutte(mesh);
+      auto uv = diskify::halfedge_uv(mesh);
+      int k = 0;
+      for (HalfedgeHandle h : mesh.fh_range(FaceHandle(1))) uv[h] = cases[i][k++];
+      const auto o = options_for(method, 256, 4);
+      CHECK_NOTHROW(diskify::pack(mesh, o));
+      int outside = 0;
+      for (FaceHandle f : mesh.faces())
+        for (HalfedgeHandle h : mesh.fh_range(f))
+          if (!(uv[h][0] >= 0 && uv[h][0] <= 1 && uv[h][1] >= 0 && uv[h][1] <= 1)) ++outside;
+      CHECK(outside == 0);
+      CHECK(signed_area(face_uvs(mesh, FaceHandle(0))) > 0);
+    }
+}
