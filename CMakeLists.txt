@@ -70,6 +70,7 @@ add_library(diskify STATIC
   lib/overlap.cpp
   lib/split_charts.cpp
   lib/atlas.cpp
+  lib/zero_area.cpp
 )
 add_library(diskify::diskify ALIAS diskify)
 target_include_directories(diskify PUBLIC

@@ -11,6 +11,7 @@
 
 #include "diskify/error.hpp"
 #include "diskify/overlap.hpp"
+#include "diskify/zero_area.hpp"
 
 namespace diskify {
 namespace {
@@ -158,6 +159,24 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
         result.parameterization.slim_factorizations += redo.slim_factorizations;
         count_uv_triangles(mesh, result.parameterization);  // the final UVs' counts
       }
+    }
+    // Last: no zero-area UV triangle on a triangle with 3D area, in either pipeline, whatever
+    // the method and the squeeze rounds left (zero_area.hpp).
+    result.zero_area = split_zero_area(mesh, options.parameterize, options.cut.segment.seed);
+    if (result.zero_area.rounds > 0) {
+      optimize += result.zero_area.parameterization.optimize_seconds;
+      result.parameterization.fallbacks += result.zero_area.parameterization.fallbacks;
+      result.parameterization.fallbacks_to_mvc +=
+          result.zero_area.parameterization.fallbacks_to_mvc;
+      result.parameterization.fallbacks_to_tutte +=
+          result.zero_area.parameterization.fallbacks_to_tutte;
+      auto region = face_region(mesh);
+      int charts = 0;
+      for (auto f : mesh.faces()) charts = std::max(charts, region[f] + 1);
+      result.parameterization.charts = static_cast<std::size_t>(charts);
+      if (options.pipeline == Pipeline::segment)
+        result.segmentation.regions = result.parameterization.charts;
+      count_uv_triangles(mesh, result.parameterization);
     }
     result.parameterization.optimize_seconds = optimize;
   }

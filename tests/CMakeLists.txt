@@ -19,6 +19,7 @@ add_executable(diskify_tests
   test_plot.cpp
   test_squeeze.cpp
   test_atlas.cpp
+  test_zero_area.cpp
   test_threads.cpp
   test_fuzz_regressions.cpp
 )

@@ -386,6 +386,11 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
                   {"splits", run.squeeze.splits},
                   {"slit_edges", run.squeeze.slit_edges},
                   {"remaining", run.squeeze.remaining}};
+  j["zero_area"] = {{"found", run.zero_area.found},
+                    {"charts", run.zero_area.charts},
+                    {"rounds", run.zero_area.rounds},
+                    {"isolated", run.zero_area.isolated},
+                    {"remaining", run.zero_area.remaining}};
   j["packing"] = {{"method", diskify::to_string(run.packing.method)},
                   {"requested", a.pack},
                   {"resolution", a.resolution},

@@ -21,6 +21,7 @@
 #include "diskify/segment.hpp"
 #include "diskify/split_charts.hpp"
 #include "diskify/squeeze.hpp"
+#include "diskify/zero_area.hpp"
 
 namespace diskify {
 
@@ -63,6 +64,9 @@ struct AtlasResult {
   SplitChartsResult split;              ///< Pipeline::segment
   /// Pipeline::cut: disks whose map overlapped itself, unwrapped again without overlap.
   std::size_t overlap_fixes = 0;
+  /// Zero-area UV triangles left by the steps above, split off (both pipelines; zero_area.hpp).
+  /// In Pipeline::cut a disk they split is no longer one chart per component.
+  ZeroAreaResult zero_area;
   PackResult packing;
   /// Why the grid packing was used instead of the requested packer (the charts could not fit at
   /// the requested padding and resolution), or empty.

@@ -95,6 +95,10 @@ BoundaryShape parse_boundary_shape(const std::string& name) {
 
 namespace {
 
+/// A chart's UVs beyond this magnitude (or non-finite) are a failed map: areas and lengths of
+/// such coordinates overflow.
+constexpr double kMaxUv = 0x1p500;
+
 /// parameterize() on every region (only == nullptr) or on the listed ones.
 ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& options,
                                        const std::vector<int>* only) {
@@ -174,6 +178,13 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
     for (const auto& t : chart.triangles)
       if (signed_area(q[t[0]], q[t[1]], q[t[2]]) < 0.0) ++flips;
     return flips;
+  };
+  auto usable_map = [&](const std::vector<Vec2>& q) {
+    double area = 0.0;
+    for (const Vec2& p : q)
+      if (!(std::abs(p[0]) < kMaxUv) || !(std::abs(p[1]) < kMaxUv)) return false;
+    for (const auto& t : chart.triangles) area += std::abs(signed_area(q[t[0]], q[t[1]], q[t[2]]));
+    return area > 0.0 && std::isfinite(area);
   };
   auto fall_back_to_tutte = [&](BoundaryShape shape) {
     param::tutte(chart, shape, ws, local_uv);
@@ -369,6 +380,22 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
             std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
         if (!ok) fall_back_to_tutte(BoundaryShape::circle);
         break;
+      }
+    }
+
+    // 5b. Whatever the method returned must be a usable map: finite UVs, well inside double's
+    // range, with a positive finite UV area (a collapsed chart cannot be packed at one texel
+    // density). Otherwise: mean value on the same boundary, then Tutte on the circle (which
+    // throws only for non-finite input).
+    if (!usable_map(local_uv)) {
+      place_boundary(chart, options.boundary, ws, local_uv);
+      if (options.method != ParamMethod::mvc &&
+          solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why) &&
+          usable_map(local_uv)) {
+        ++result.fallbacks;
+        ++result.fallbacks_to_mvc;
+      } else {
+        fall_back_to_tutte(BoundaryShape::circle);
       }
     }
 
