@@ -71,6 +71,7 @@ add_library(diskify STATIC
   lib/split_charts.cpp
   lib/cone_cuts.cpp
   lib/atlas.cpp
+  lib/zero_area.cpp
 )
 add_library(diskify::diskify ALIAS diskify)
 target_include_directories(diskify PUBLIC

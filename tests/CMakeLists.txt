@@ -21,6 +21,7 @@ add_executable(diskify_tests
   test_atlas.cpp
   test_cone_cuts.cpp
   test_slim.cpp
+  test_zero_area.cpp
   test_threads.cpp
   test_fuzz_regressions.cpp
 )
