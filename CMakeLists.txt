@@ -70,7 +70,9 @@ add_library(diskify STATIC
   lib/detail/chart_split.cpp
   lib/overlap.cpp
   lib/split_charts.cpp
+  lib/cone_cuts.cpp
   lib/atlas.cpp
+  lib/zero_area.cpp
 )
 add_library(diskify::diskify ALIAS diskify)
 target_include_directories(diskify PUBLIC

@@ -11,6 +11,7 @@
 
 #include "diskify/error.hpp"
 #include "diskify/overlap.hpp"
+#include "diskify/zero_area.hpp"
 
 namespace diskify {
 namespace {
@@ -144,6 +145,15 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
           result.parameterization = result.squeeze.parameterization;
         }
       }
+      if (std::isfinite(options.cones.seam_weight)) {
+        result.cones = cut_to_cones(mesh, options.parameterize, options.cones);
+        const ParameterizeResult& p = result.cones.parameterization;
+        optimize += p.optimize_seconds;
+        result.parameterization.slim_iterations += p.slim_iterations;
+        result.parameterization.slim_factorizations += p.slim_factorizations;
+        result.parameterization.fallbacks += p.fallbacks;
+        if (result.cones.branches > 0) count_uv_triangles(mesh, result.parameterization);
+      }
       // One disk per component cannot be split: a disk whose map overlaps itself is unwrapped
       // again without overlap.
       std::vector<int> overlapping;
@@ -158,6 +168,24 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
         result.parameterization.slim_factorizations += redo.slim_factorizations;
         count_uv_triangles(mesh, result.parameterization);  // the final UVs' counts
       }
+    }
+    // Last: no zero-area UV triangle on a triangle with 3D area, in either pipeline, whatever
+    // the method and the squeeze rounds left (zero_area.hpp).
+    result.zero_area = split_zero_area(mesh, options.parameterize, options.cut.segment.seed);
+    if (result.zero_area.rounds > 0) {
+      optimize += result.zero_area.parameterization.optimize_seconds;
+      result.parameterization.fallbacks += result.zero_area.parameterization.fallbacks;
+      result.parameterization.fallbacks_to_mvc +=
+          result.zero_area.parameterization.fallbacks_to_mvc;
+      result.parameterization.fallbacks_to_tutte +=
+          result.zero_area.parameterization.fallbacks_to_tutte;
+      auto region = face_region(mesh);
+      int charts = 0;
+      for (auto f : mesh.faces()) charts = std::max(charts, region[f] + 1);
+      result.parameterization.charts = static_cast<std::size_t>(charts);
+      if (options.pipeline == Pipeline::segment)
+        result.segmentation.regions = result.parameterization.charts;
+      count_uv_triangles(mesh, result.parameterization);
     }
     result.parameterization.optimize_seconds = optimize;
   }
