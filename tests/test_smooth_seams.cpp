@@ -131,6 +131,17 @@ TEST_CASE("smooth_seams: a staircase between two regions of a flat grid becomes 
   CHECK(again.replacements == 0);
   CHECK(again.length_after == doctest::Approx(8.0));
   CHECK(labels == once);
+  // The strip moved is 3 squares per side; a bound of 0.1 x 1 x 14 = 1.4 refuses it.
+  std::vector<int> staircase = grid_labels(
+      mesh, [](int i, int j) { return i < 4 || (i == 4 && (j == 1 || j == 3 || j == 5)) ? 0 : 1; });
+  const std::vector<int> input = staircase;
+  SmoothSeamsOptions narrow;
+  narrow.max_strip_width = 0.1;
+  const SmoothSeamsResult refused = smooth_seams(mesh, staircase, narrow);
+  CHECK(refused.rejected == 1);
+  CHECK(refused.replacements == 0);
+  CHECK(refused.length_after == doctest::Approx(14.0));
+  CHECK(staircase == input);
 }
 
 TEST_CASE("smooth_seams: a junction of three regions stays where it is") {
@@ -218,6 +229,9 @@ TEST_CASE("smooth_seams: bad options are rejected") {
   o.min_gain = 1.0;
   CHECK_THROWS_AS(smooth_seams(mesh, labels, o), Error);
   o.min_gain = 0.0;
+  o.max_strip_width = -1.0;
+  CHECK_THROWS_AS(smooth_seams(mesh, labels, o), Error);
+  o.max_strip_width = 2.0;
   std::vector<int> short_labels(1, 0);
   CHECK_THROWS_AS(smooth_seams(mesh, short_labels, o), Error);
   // One region: nothing to do.

@@ -32,7 +32,7 @@ struct SmoothSeamsResult {
   std::size_t loops = 0;         ///< closed seams without a junction (left as they are)
   std::size_t straightened = 0;  ///< segments replaced by a shorter path at least once
   std::size_t replacements = 0;  ///< accepted replacements over all passes
-  std::size_t rejected = 0;      ///< shorter paths found but refused (topology would change)
+  std::size_t rejected = 0;      ///< shorter paths refused (topology, or strip too wide)
   std::size_t passes = 0;        ///< passes run
   std::size_t faces_moved = 0;   ///< face relabellings over all accepted replacements
   double length_before = 0.0;    ///< total 3D length of the region boundaries, before
@@ -52,7 +52,8 @@ struct SmoothSeamsResult {
 /// region, one face at a time, each move kept only if it leaves both regions disks (the face
 /// meets the region it joins, and the rest of the one it leaves, in one arc of its boundary),
 /// leaves no region empty, and changes the set of regions at no vertex of the mesh boundary or
-/// of another region. A replacement is kept only if it completes (the new boundary is P);
+/// of another region; the faces moved per side must fit max_strip_width. A replacement is kept
+/// only if it completes (the new boundary is P);
 /// otherwise its moves are undone. So the number of regions, their adjacency (which pairs share
 /// an edge, and the connected components of each shared boundary) and every junction stay as
 /// they were, and the total seam length never grows. A closed seam without a junction (a closed
