@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
   std::vector<int> levels{0};
   bool no_uv = false, no_merge = false, keep_squeezed = false;
   std::string max_distortion = "auto";
-  std::string seam_weight = "auto";
+  std::string seam_weight = "none";
   bool warm_start = false;
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
@@ -98,8 +98,8 @@ int main(int argc, char** argv) {
   app.add_option("--weight", weight, "cut pipeline: boundary weight, length or sharpness")
       ->check(CLI::IsMember({"length", "sharpness"}))
       ->capture_default_str();
-  std::string param = "tutte", pack = "horizon", boundary = "rounded";
-  app.add_option("--param", param, "unwrapping: tutte, mvc, harmonic, lscm or arap")
+  std::string param = "slim", pack = "horizon", boundary = "rounded";
+  app.add_option("--param", param, "unwrapping: slim, tutte, mvc, harmonic, lscm or arap")
       ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap", "slim"}))
       ->capture_default_str();
   app.add_option("--boundary", boundary,
@@ -135,9 +135,9 @@ int main(int argc, char** argv) {
                  "segment pipeline: distortion bound of the chart split (a number, none, or auto: "
                  "as diskify-segment, per method)")
       ->capture_default_str();
-  app.add_option("--seam-weight", seam_weight,
-                 "cut pipeline: weight of the branches to the cones (a number, none, or auto: as "
-                 "diskify-cut, per method)")
+  app.add_option(
+         "--seam-weight", seam_weight,
+         "cut pipeline: weight of the branches to the cones (a number or none, as diskify-cut)")
       ->capture_default_str();
   app.add_flag("--warm-start", warm_start,
                "slim: unwrap the pieces of a split chart from the chart's map, not from a fresh "
@@ -184,8 +184,7 @@ int main(int argc, char** argv) {
     base_atlas.split.max_distortion =
         tools::parse_max_distortion(max_distortion, base_atlas.parameterize.method);
     base_atlas.split.warm_start = warm_start;
-    base_atlas.cones.seam_weight =
-        tools::parse_seam_weight(seam_weight, base_atlas.parameterize.method);
+    base_atlas.cones.seam_weight = tools::parse_seam_weight(seam_weight);
     diskify::CutOptions base;
     base.graph.weight = diskify::parse_boundary_weight(weight);
     const tools::Pipeline base_mode =
@@ -225,8 +224,7 @@ int main(int argc, char** argv) {
         c.atlas.parameterize.method = diskify::parse_param_method(me);
         c.atlas.split.max_distortion =
             tools::parse_max_distortion(max_distortion, c.atlas.parameterize.method);
-        c.atlas.cones.seam_weight =
-            tools::parse_seam_weight(seam_weight, c.atlas.parameterize.method);
+        c.atlas.cones.seam_weight = tools::parse_seam_weight(seam_weight);
         if (pr == "voronoi" || pr == "voronoi-iter") {
           // The baselines stay the paper's: no squeezed, distorted or overlapping chart splits.
           c.mode = tools::Pipeline::segment;

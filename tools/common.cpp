@@ -99,8 +99,10 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
   app.add_flag("-q,--quiet", a.quiet, "print nothing but errors");
   app.add_option("--report", a.report, "JSON report path (default: next to the output, .json)");
   app.add_option("--param", a.param,
-                 "unwrapping per disk: tutte, mvc (mean value), harmonic (cotangent; a chart it "
-                 "flips is redone with mvc), lscm (free boundary), arap (from mvc, flip-safe)")
+                 "unwrapping per disk: slim (symmetric Dirichlet minimized with a free boundary "
+                 "from mvc, never flips; the default), tutte, mvc (mean value), harmonic "
+                 "(cotangent; a chart it flips is redone with mvc), lscm (free boundary), arap "
+                 "(from mvc, flip-safe)")
       ->check(CLI::IsMember({"tutte", "mvc", "harmonic", "lscm", "arap", "slim"}))
       ->capture_default_str();
   app.add_option("--boundary", a.boundary,
@@ -178,13 +180,8 @@ double parse_max_distortion(const std::string& value, diskify::ParamMethod metho
   return parse_bound(value, default_max_distortion(method), "--max-distortion");
 }
 
-double default_seam_weight(diskify::ParamMethod method) {
-  return method == diskify::ParamMethod::slim ? kDefaultSeamWeight
-                                              : std::numeric_limits<double>::infinity();
-}
-
-double parse_seam_weight(const std::string& value, diskify::ParamMethod method) {
-  return parse_bound(value, default_seam_weight(method), "--seam-weight");
+double parse_seam_weight(const std::string& value) {
+  return parse_bound(value, std::numeric_limits<double>::infinity(), "--seam-weight");
 }
 
 void add_cut_options(CLI::App& app, CutArgs& c) {
@@ -201,9 +198,8 @@ void add_cone_options(CLI::App& app, CommonArgs& a) {
                  "after the first map, add cut branches from the disk's boundary to the vertex "
                  "it distorts most, each kept only if it lowers the map's distortion energy by "
                  "more than LAMBDA x its length (lengths over the square root of the mesh's "
-                 "area); a number >= 0, none (no branches), or auto (" +
-                     std::to_string(kDefaultSeamWeight).substr(0, 4) +
-                     " for slim, none for the other methods)")
+                 "area); a number >= 0, or none (no branches: the default, which measured best "
+                 "on the shared meshes, BENCHMARKS.md)")
       ->capture_default_str();
 }
 
@@ -221,7 +217,7 @@ AtlasOptions atlas_options(const CommonArgs& a) {
   o.parameterize.slim_iterations = a.slim_iterations;
   o.parameterize.slim_tolerance = a.slim_tolerance;
   o.split.max_distortion = parse_max_distortion(a.max_distortion, o.parameterize.method);
-  o.cones.seam_weight = parse_seam_weight(a.seam_weight, o.parameterize.method);
+  o.cones.seam_weight = parse_seam_weight(a.seam_weight);
   o.parameterize.boundary = diskify::parse_boundary_shape(a.boundary);
   o.split_squeezed = !a.keep_squeezed;
   o.pack.method = diskify::parse_pack_method(a.pack);
@@ -361,7 +357,7 @@ nlohmann::json cut_report(Run& run, const CommonArgs& a, const CutArgs& cut_args
               {"cut_length_normalized", c.graph.cut_length / sqrt_area},
               {"disks", c.components}};
   const auto& cones = run.cones;
-  const double lambda = parse_seam_weight(a.seam_weight, diskify::parse_param_method(a.param));
+  const double lambda = parse_seam_weight(a.seam_weight);
   j["cones"] = {{"seam_weight", std::isfinite(lambda) ? nlohmann::json(lambda) : "none"},
                 {"tried", cones.tried},
                 {"branches", cones.branches},

@@ -74,7 +74,7 @@ struct CommonArgs {
   bool no_merge = false;
   std::uint64_t seed = 0;
   bool quiet = false;
-  std::string param = "tutte", boundary = "rounded", pack = "horizon", layout;
+  std::string param = "slim", boundary = "rounded", pack = "horizon", layout;
   int resolution = diskify::PackOptions{}.resolution;
   double padding = diskify::PackOptions{}.padding;
   std::string render, checker;  ///< 3D pictures: by region, with a checker texture
@@ -84,7 +84,7 @@ struct CommonArgs {
   bool keep_squeezed = false;           ///< do not split (segment) or slit (cut) squeezed charts
   bool reorient = false;                ///< write the faces repair reoriented in their new winding
   std::string max_distortion = "auto";  ///< a number >= 0, "none", or "auto" (per method)
-  std::string seam_weight = "auto";     ///< diskify-cut: a number >= 0, "none", or "auto"
+  std::string seam_weight = "none";     ///< diskify-cut: a number >= 0, or "none" (no branches)
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
 };
@@ -96,18 +96,13 @@ void add_common_options(CLI::App& app, CommonArgs& args, const std::string& defa
 /// slim, none (+inf) for the other methods (their maps are not optimized, so a bound would
 /// only multiply charts).
 double default_max_distortion(diskify::ParamMethod method);
-inline constexpr double kDefaultMaxDistortion = 1.0;
+inline constexpr double kDefaultMaxDistortion = 0.5;
 
 /// Parses --max-distortion: a number >= 0, "none" (+inf) or "auto" (default_max_distortion).
 double parse_max_distortion(const std::string& value, diskify::ParamMethod method);
 
-/// The default seam weight of diskify-cut's branches to the cones for a method:
-/// kDefaultSeamWeight for slim, none (+inf: no branches) for the other methods.
-double default_seam_weight(diskify::ParamMethod method);
-inline constexpr double kDefaultSeamWeight = 0.5;
-
-/// Parses --seam-weight: a number >= 0, "none" (+inf) or "auto" (default_seam_weight).
-double parse_seam_weight(const std::string& value, diskify::ParamMethod method);
+/// Parses --seam-weight: a number >= 0 or "none" (+inf: no branches).
+double parse_seam_weight(const std::string& value);
 
 /// diskify-cut's own options, beyond CommonArgs.
 struct CutArgs {

@@ -124,8 +124,8 @@ class UV_OT_diskify_unwrap(bpy.types.Operator):
                 "(diskify-cut)")],
         default="segment")
     method: EnumProperty(name="Method", description="Unwrapping of each disk",
-                         items=_choices("param", ["tutte", "mvc", "harmonic", "lscm", "arap"]),
-                         default=_default("param", "tutte", str))  # the tools' default
+                         items=_choices("param", ["slim", "tutte", "mvc", "harmonic", "lscm", "arap"]),
+                         default=_default("param", "slim", str))  # the tools' default
     padding: FloatProperty(name="Padding", description="Gap between charts, in pixels at the "
                            "resolution", default=_default("padding", 4.0), min=0.0, max=1024.0)
     resolution: IntProperty(name="Resolution", description="Texture side in pixels the padding "

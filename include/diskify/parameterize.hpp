@@ -53,7 +53,7 @@ struct ParameterizeOptions {
   double arap_tolerance = 0.0;    ///< stop once the relative ARAP energy decrease of an iteration
                                   ///< is below this (>= 0); 0 = always run arap_iterations
   bool harmonic_fallback = true;  ///< harmonic: redo a chart that has flipped triangles with mvc
-  int slim_iterations = 20;       ///< slim: maximum iterations per chart (>= 0)
+  int slim_iterations = 10;       ///< slim: maximum iterations per chart (>= 0)
   double slim_tolerance = 1e-3;   ///< slim: stop once an iteration lowers the energy by less than
                                   ///< this fraction of it (>= 0)
   int slim_refresh = 1;           ///< slim: refactor SLIM's proxy every this many iterations (>= 1)
