@@ -48,41 +48,19 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
-#include <numeric>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "detail/streams.hpp"
+#include "detail/union_find.hpp"
 #include "diskify/error.hpp"
 
 namespace diskify {
 namespace {
 
-/// Union-find whose root is always the smallest element of its class.
-class UnionFind {
- public:
-  explicit UnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
-  int find(int x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a < b)
-      parent_[b] = a;
-    else if (b < a)
-      parent_[a] = b;
-  }
-
- private:
-  std::vector<int> parent_;
-};
+using detail::UnionFind;
 
 /// Keeps OpenMesh's diagnostics ("complex edge" from a refused add_face) off stderr while alive,
 /// by swapping std::cerr's buffer (omerr forwards to std::cerr). Swapping the buffer, rather

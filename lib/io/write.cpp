@@ -25,6 +25,7 @@
 #include <utility>
 #include <vector>
 
+#include "detail/union_find.hpp"
 #include "diskify/error.hpp"
 #include "diskify/io.hpp"
 #include "io/detail.hpp"
@@ -118,31 +119,7 @@ int output_region(const OutputTriangle& t, OpenMesh::FProp<int>& region) {
   return -1;
 }
 
-/// Union-find whose root is the smallest element of its class.
-class UnionFind {
- public:
-  explicit UnionFind(std::size_t n) : parent_(n) {
-    for (std::size_t i = 0; i < n; ++i) parent_[i] = static_cast<int>(i);
-  }
-  int find(int x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a < b)
-      parent_[b] = a;
-    else if (b < a)
-      parent_[a] = b;
-  }
-
- private:
-  std::vector<int> parent_;
-};
+using detail::UnionFind;
 
 bool same_bits(const Vec2& a, const Vec2& b) {
   return std::memcmp(&a, &b, sizeof(Vec2)) == 0;
