@@ -101,7 +101,7 @@ inline PipelineInput pipeline_input(const std::uint8_t* data, std::size_t size) 
   static const char* const formats[] = {"obj", "off", "ply", "stl"};
   static const diskify::ParamMethod methods[] = {
       diskify::ParamMethod::tutte, diskify::ParamMethod::mvc, diskify::ParamMethod::harmonic,
-      diskify::ParamMethod::lscm, diskify::ParamMethod::arap};
+      diskify::ParamMethod::lscm, diskify::ParamMethod::arap, diskify::ParamMethod::slim};
   static const diskify::BoundaryShape boundaries[] = {
       diskify::BoundaryShape::rounded, diskify::BoundaryShape::circle,
       diskify::BoundaryShape::square, diskify::BoundaryShape::ellipse};
@@ -109,7 +109,9 @@ inline PipelineInput pipeline_input(const std::uint8_t* data, std::size_t size) 
   const std::uint8_t selector = size > 0 ? data[0] : 0;
   in.format = formats[selector & 3];
   in.options.pipeline = (selector >> 2) & 1 ? diskify::Pipeline::cut : diskify::Pipeline::segment;
-  in.options.parameterize.method = methods[((selector >> 3) & 7) % 5];
+  in.options.parameterize.method = methods[((selector >> 3) & 7) % 6];
+  if (in.options.parameterize.method == diskify::ParamMethod::slim)
+    in.options.split.max_distortion = 0.5;  // as the tools' default
   in.options.parameterize.boundary = boundaries[(selector >> 6) & 3];
   static const diskify::PackMethod packers[] = {
       diskify::PackMethod::grid, diskify::PackMethod::skyline, diskify::PackMethod::horizon,
