@@ -100,8 +100,8 @@ struct PipelineInput {
 inline PipelineInput pipeline_input(const std::uint8_t* data, std::size_t size) {
   static const char* const formats[] = {"obj", "off", "ply", "stl"};
   static const diskify::ParamMethod methods[] = {
-      diskify::ParamMethod::tutte, diskify::ParamMethod::mvc, diskify::ParamMethod::harmonic,
-      diskify::ParamMethod::lscm, diskify::ParamMethod::arap, diskify::ParamMethod::slim};
+      diskify::ParamMethod::tutte, diskify::ParamMethod::mvc,  diskify::ParamMethod::harmonic,
+      diskify::ParamMethod::lscm,  diskify::ParamMethod::arap, diskify::ParamMethod::slim};
   static const diskify::BoundaryShape boundaries[] = {
       diskify::BoundaryShape::rounded, diskify::BoundaryShape::circle,
       diskify::BoundaryShape::square, diskify::BoundaryShape::ellipse};
