@@ -274,3 +274,24 @@ TEST_CASE("diskify-plot: writes the SVG and the PNG; errors are one line and lea
   CHECK_FALSE(fs::exists(none));
   fs::remove_all(dir);
 }
+
+TEST_CASE("plot: the smooth and optimize stages are drawn when every CSV has their column") {
+  const std::string header =
+      "mesh,triangles,status,dual_graph,voronoi,refine,merge,smooth,parameterize,optimize,pack,"
+      "read,write,total\n";
+  const std::string csv = header +
+                          "a.obj,1000,ok,0.01,0.02,0.01,0.01,0.003,0.1,0.5,0.02,0.01,0,0.7\n" +
+                          "a.obj,4000,ok,0.04,0.08,0.04,0.04,0.012,0.4,2.0,0.08,0.04,0,2.8\n";
+  const tools::PlotData data = tools::collect_plot_data({table(csv)}, {});
+  std::vector<std::string> names;
+  for (const auto& s : data.series) names.push_back(s.stage.name);
+  CHECK(names == std::vector<std::string>{"preprocessing", "voronoi", "refine", "merge", "smooth",
+                                          "parameterize", "optimize", "pack", "io", "total"});
+  // An older CSV without them: neither is drawn, and nothing is missing.
+  const std::string old = std::string(kHeader) + row("a.obj", 0, 1000, kSeg);
+  const tools::PlotData both = tools::collect_plot_data({table(csv), table(old)}, {});
+  for (const auto& s : both.series) {
+    CHECK(s.stage.name != "smooth");
+    CHECK(s.stage.name != "optimize");
+  }
+}

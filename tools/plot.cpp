@@ -102,9 +102,9 @@ int main(int argc, char** argv) {
   app.add_option("--title", a.title, "plot title (default: names the pipeline)");
   app.add_option("--stages", a.stages,
                  "comma-separated series, of: " + names +
-                     " (default: preprocessing,voronoi,refine,merge,cut,parameterize,optimize,pack,"
-                     "io,total; cut only for cut-pipeline rows, optimize only if every CSV has "
-                     "the column)");
+                     " (default: preprocessing,voronoi,refine,merge,smooth,cut,parameterize,"
+                     "optimize,pack,io,total; cut only for cut-pipeline rows, smooth and optimize "
+                     "only if every CSV has the column)");
   app.add_option("--pipeline", a.pipeline,
                  "plot only the rows of this pipeline: segment, cut or auto (all rows)")
       ->check(CLI::IsMember({"auto", "segment", "cut"}))

@@ -160,6 +160,7 @@ const std::vector<PlotStage>& known_plot_stages() {
       {"voronoi", "Voronoi", {"voronoi"}},
       {"refine", "refinement", {"refine"}},
       {"merge", "merging", {"merge"}},
+      {"smooth", "seam straightening", {"smooth"}},
       {"cut_prepare", "cut preparation", {"cut_prepare"}},
       {"cut", "cut (cut graph + cut)", {"cut_graph", "cut"}},
       {"validate", "validation", {"validate"}},
@@ -230,13 +231,18 @@ PlotData collect_plot_data(const std::vector<CsvTable>& tables, const PlotDataOp
   }
   std::vector<PlotStage> stages = options.stages;
   if (stages.empty()) {
+    // CSVs written before the seam straightening and the optimization stages existed have no
+    // "smooth" or "optimize" column: those stages are drawn only when every CSV has them.
+    auto every_table_has = [&](const char* column) {
+      for (const CsvTable& t : tables)
+        if (t.column(column) < 0) return false;
+      return true;
+    };
     std::string names = "preprocessing,voronoi,refine,merge,";
+    if (every_table_has("smooth")) names += "smooth,";
     if (data.cut_pipeline || options.pipeline == PlotPipeline::cut) names += "cut,";
     names += "parameterize,";
-    // CSVs written before the optimization stage existed have no "optimize" column.
-    bool optimize = true;
-    for (const CsvTable& t : tables) optimize = optimize && t.column("optimize") >= 0;
-    if (optimize) names += "optimize,";
+    if (every_table_has("optimize")) names += "optimize,";
     stages = parse_plot_stages(names + "pack,io,total");
   }
   for (const CsvTable& t : tables)
