@@ -5,14 +5,12 @@
 #include "diskify/cone_cuts.hpp"
 
 #include <cmath>
-#include <functional>
-#include <limits>
-#include <queue>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "detail/chart_energy.hpp"
+#include "detail/edge_path.hpp"
 #include "detail/regions.hpp"
 #include "diskify/cut.hpp"
 #include "diskify/error.hpp"
@@ -79,49 +77,6 @@ std::pair<VertexHandle, double> worst_vertex(Mesh& mesh, const std::vector<int>&
   return {best, best_score};
 }
 
-/// The shortest edge path (3D length) from `start` to the nearest boundary vertex: its edges
-/// from the boundary end, and its length; empty if no boundary vertex is reachable. Every vertex
-/// of the path but the last is interior, so slitting along it keeps a disk a disk.
-std::vector<EdgeHandle> path_to_boundary(Mesh& mesh, VertexHandle start, double& length) {
-  std::vector<double> dist(mesh.n_vertices(), std::numeric_limits<double>::infinity());
-  std::vector<int> pred(mesh.n_vertices(), -1);
-  using Entry = std::pair<double, int>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
-  dist[start.idx()] = 0.0;
-  queue.emplace(0.0, start.idx());
-  VertexHandle end;
-  while (!queue.empty()) {
-    const auto [d, vi] = queue.top();
-    queue.pop();
-    if (d > dist[vi]) continue;
-    const VertexHandle v(vi);
-    if (mesh.is_boundary(v)) {
-      end = v;
-      break;
-    }
-    for (HalfedgeHandle h : mesh.voh_range(v)) {
-      const VertexHandle w = mesh.to_vertex_handle(h);
-      const double nd = d + mesh.calc_edge_length(h);
-      if (nd < dist[w.idx()]) {
-        dist[w.idx()] = nd;
-        pred[w.idx()] = mesh.edge_handle(h).idx();
-        queue.emplace(nd, w.idx());
-      }
-    }
-  }
-  std::vector<EdgeHandle> path;
-  length = 0.0;
-  if (!end.is_valid()) return path;
-  length = dist[end.idx()];
-  for (VertexHandle v = end; v != start;) {
-    const EdgeHandle e(pred[v.idx()]);
-    path.push_back(e);
-    const HalfedgeHandle h = mesh.halfedge_handle(e, 0);
-    v = mesh.to_vertex_handle(h) == v ? mesh.from_vertex_handle(h) : mesh.to_vertex_handle(h);
-  }
-  return path;
-}
-
 }  // namespace
 
 ConeCutResult cut_to_cones(Mesh& mesh, const ParameterizeOptions& param,
@@ -140,20 +95,25 @@ ConeCutResult cut_to_cones(Mesh& mesh, const ParameterizeOptions& param,
   std::vector<detail::FaceTerms> terms;
   std::vector<double> weighted, area;
   std::vector<int> faces;
+  detail::EdgePathSearch search;
   for (int r = 0; r < groups.regions(); ++r) {
     faces.assign(groups.faces.begin() + groups.start[r],
                  groups.faces.begin() + groups.start[r + 1]);
     detail::ChartEnergy e;
     double energy = disk_energy(mesh, faces, terms, &e);
     const std::vector<int> only{r};
-    bool overlaps = !find_chart_overlaps(mesh, &only).empty();
+    bool overlaps = false;  // whether the disk's current map overlaps (set before the first trial)
     result.energy_before += energy;
     for (int b = 0; b < options.max_branches && std::isfinite(options.seam_weight); ++b) {
       const auto [v, score] = worst_vertex(mesh, faces, terms, e, weighted, area);
       if (!v.is_valid() || !(score > options.min_vertex_distortion)) break;
       double length = 0.0;
-      const std::vector<EdgeHandle> path = path_to_boundary(mesh, v, length);
+      // The shortest edge path to the boundary: every vertex on it but the last is interior, so
+      // slitting along it keeps the disk a disk.
+      const std::vector<EdgeHandle> path = search.run(
+          mesh, v, [&](VertexHandle w) { return mesh.is_boundary(w); }, length);
       if (path.empty()) break;
+      if (b == 0) overlaps = !find_chart_overlaps(mesh, &only).empty();
       // The trial on a copy: a slit cannot be undone in place.
       Mesh trial = mesh;
       auto cut = edge_cut(trial);

@@ -6,15 +6,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <functional>
 #include <limits>
 #include <memory>
-#include <queue>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "detail/chart_split.hpp"
+#include "detail/edge_path.hpp"
 #include "diskify/cut.hpp"
 #include "diskify/dual_graph.hpp"
 #include "diskify/error.hpp"
@@ -175,10 +174,7 @@ SqueezeResult slit_squeezed_disks(Mesh& mesh, const ParameterizeOptions& param,
   auto region = face_region(mesh);
   std::vector<char> flagged_region, seen, on_slit;
   std::vector<int> stack;
-  std::vector<double> dist;
-  std::vector<int> pred_edge;
-  std::vector<std::uint32_t> stamp;
-  std::uint32_t epoch = 0;
+  detail::EdgePathSearch search;
   while (!flagged.empty() && static_cast<int>(result.rounds) < options.max_rounds) {
     flagged_region.assign(static_cast<std::size_t>(k), 0);
     for (const Squeezed& sq : flagged) flagged_region[sq.region] = 1;
@@ -192,9 +188,6 @@ SqueezeResult slit_squeezed_disks(Mesh& mesh, const ParameterizeOptions& param,
     // fuzz_pipeline, where two slits through one vertex cut a triangle off its disk).
     on_slit.assign(mesh.n_vertices(), 0);
     seen.assign(mesh.n_faces(), 0);
-    dist.assign(mesh.n_vertices(), 0.0);
-    pred_edge.assign(mesh.n_vertices(), -1);
-    stamp.assign(mesh.n_vertices(), 0);
     for (FaceHandle f0 : mesh.faces()) {
       if (!tight[f0.idx()] || seen[f0.idx()] || !flagged_region[region[f0]]) continue;
       int worst = f0.idx();
@@ -220,43 +213,16 @@ SqueezeResult slit_squeezed_disks(Mesh& mesh, const ParameterizeOptions& param,
           break;
         }
       if (!start.is_valid()) continue;  // already on the boundary
-      ++epoch;
-      using Entry = std::pair<double, int>;
-      std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
-      stamp[start.idx()] = epoch;
-      dist[start.idx()] = 0.0;
-      pred_edge[start.idx()] = -1;
-      queue.emplace(0.0, start.idx());
-      VertexHandle end;
-      while (!queue.empty()) {
-        const auto [d, vi] = queue.top();
-        queue.pop();
-        if (d > dist[vi]) continue;
-        const VertexHandle v(vi);
-        if (mesh.is_boundary(v) || on_slit[v.idx()]) {
-          end = v;
-          break;
-        }
-        for (HalfedgeHandle h : mesh.voh_range(v)) {
-          const VertexHandle w = mesh.to_vertex_handle(h);
-          const double nd = d + mesh.calc_edge_length(h);
-          if (stamp[w.idx()] != epoch || nd < dist[w.idx()]) {
-            stamp[w.idx()] = epoch;
-            dist[w.idx()] = nd;
-            pred_edge[w.idx()] = mesh.edge_handle(h).idx();
-            queue.emplace(nd, w.idx());
-          }
-        }
-      }
-      if (!end.is_valid()) continue;
-      on_slit[start.idx()] = 1;
-      for (VertexHandle v = end; v != start;) {
-        on_slit[v.idx()] = 1;
-        const EdgeHandle e(pred_edge[v.idx()]);
+      double length = 0.0;
+      const std::vector<EdgeHandle> path = search.run(
+          mesh, start, [&](VertexHandle v) { return mesh.is_boundary(v) || on_slit[v.idx()]; },
+          length);
+      if (path.empty()) continue;
+      for (EdgeHandle e : path) {
         cut[e] = true;
         ++result.slit_edges;
-        const HalfedgeHandle h = mesh.halfedge_handle(e, 0);
-        v = mesh.to_vertex_handle(h) == v ? mesh.from_vertex_handle(h) : mesh.to_vertex_handle(h);
+        on_slit[mesh.from_vertex_handle(mesh.halfedge_handle(e, 0)).idx()] = 1;
+        on_slit[mesh.to_vertex_handle(mesh.halfedge_handle(e, 0)).idx()] = 1;
       }
       ++slits;
     }
