@@ -23,6 +23,7 @@ find_package(OpenMesh REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.71 REQUIRED)
 find_package(TinyGLTF REQUIRED)  # Debian ships tinygltf as a shared library
+find_package(OpenMP REQUIRED)  # threads over charts (GCC's libgomp; clang: libomp-14-dev)
 find_library(DISKIFY_STB_LIBRARY stb REQUIRED)  # stb_image_write (libstb-dev)
 
 include(cmake/DiskifyWarnings.cmake)
@@ -79,7 +80,7 @@ target_include_directories(diskify PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_include_directories(diskify PRIVATE ${PROJECT_SOURCE_DIR}/lib)
-target_link_libraries(diskify PUBLIC OpenMeshCore Eigen3::Eigen Boost::headers)
+target_link_libraries(diskify PUBLIC OpenMeshCore Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX)
 target_link_libraries(diskify PRIVATE TinyGLTF::TinyGLTF ${DISKIFY_STB_LIBRARY})
 target_compile_definitions(diskify PUBLIC _USE_MATH_DEFINES)
 diskify_set_warnings(diskify)

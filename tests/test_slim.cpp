@@ -27,13 +27,17 @@ using diskify::ParameterizeOptions;
 using diskify::Vec2;
 using diskify::Vec3;
 
-ParameterizeOptions slim(int iterations = 20, double tolerance = 1e-3) {
+ParameterizeOptions slim(int iterations = 20, double tolerance = 1e-3,
+                         diskify::SlimProxy proxy = diskify::SlimProxy::isotropic) {
   ParameterizeOptions p;
   p.method = diskify::ParamMethod::slim;
   p.slim_iterations = iterations;
   p.slim_tolerance = tolerance;
+  p.slim_proxy = proxy;
   return p;
 }
+
+constexpr diskify::SlimProxy kProxies[] = {diskify::SlimProxy::isotropic, diskify::SlimProxy::full};
 
 /// One region over the whole mesh (a disk).
 Mesh one_chart(const diskify::Soup& soup) {
@@ -60,37 +64,44 @@ std::size_t flips(Mesh& mesh) {
 }  // namespace
 
 TEST_CASE("slim: a planar disk comes out isometric, a developable one nearly so") {
-  SUBCASE("a flat grid: distortion 0 to 1e-6 from the mean-value start on the ellipse") {
-    Mesh mesh = one_chart(fixtures::disk(8));
-    const diskify::ParameterizeResult r = diskify::parameterize(mesh, slim(200, 0.0));
-    CHECK(r.flipped_triangles == 0);
-    CHECK(r.slim_energy_end <= r.slim_energy_start);
-    CHECK(r.slim_energy_end == doctest::Approx(4.0).epsilon(1e-6));
-    CHECK(diskify::chart_distortions(mesh)[0] < 1e-6);
-  }
-  SUBCASE("a half cylinder: distortion below 1e-2 at the defaults, 1e-5 when run to the end") {
-    Mesh mesh = one_chart(half_cylinder());
-    const diskify::ParameterizeResult r = diskify::parameterize(mesh, slim());
-    CHECK(r.flipped_triangles == 0);
-    CHECK(diskify::chart_distortions(mesh)[0] < 1e-2);
-    diskify::parameterize(mesh, slim(200, 0.0));
-    CHECK(diskify::chart_distortions(mesh)[0] < 1e-5);
+  for (diskify::SlimProxy proxy : kProxies) {
+    CAPTURE(std::string(diskify::to_string(proxy)));
+    SUBCASE("a flat grid: distortion 0 to 1e-6 from the mean-value start on the ellipse") {
+      Mesh mesh = one_chart(fixtures::disk(8));
+      const diskify::ParameterizeResult r = diskify::parameterize(mesh, slim(200, 0.0, proxy));
+      CHECK(r.flipped_triangles == 0);
+      CHECK(r.slim_energy_end <= r.slim_energy_start);
+      CHECK(r.slim_energy_end == doctest::Approx(4.0).epsilon(1e-6));
+      CHECK(diskify::chart_distortions(mesh)[0] < 1e-6);
+    }
+    SUBCASE("a half cylinder: distortion below 1e-2 at the defaults, 1e-5 when run to the end") {
+      Mesh mesh = one_chart(half_cylinder());
+      const diskify::ParameterizeResult r = diskify::parameterize(mesh, slim(20, 1e-3, proxy));
+      CHECK(r.flipped_triangles == 0);
+      CHECK(diskify::chart_distortions(mesh)[0] < 1e-2);
+      diskify::parameterize(mesh, slim(200, 0.0, proxy));
+      CHECK(diskify::chart_distortions(mesh)[0] < 1e-5);
+    }
   }
 }
 
 TEST_CASE("slim: the energy never rises with more iterations, and no triangle ever flips") {
   Mesh base = diskify::repair(fixtures::icosphere(3)).mesh;
   diskify::segment(base);
-  double previous = std::numeric_limits<double>::infinity();
-  for (int iterations : {0, 1, 2, 4, 8, 16}) {
-    CAPTURE(iterations);
-    Mesh mesh = base;
-    const diskify::ParameterizeResult r = diskify::parameterize(mesh, slim(iterations, 0.0));
-    CHECK(r.flipped_triangles == 0);
-    CHECK(r.slim_energy_end <= r.slim_energy_start);
-    if (iterations == 0) CHECK(r.slim_energy_end == r.slim_energy_start);
-    CHECK(r.slim_energy_end <= previous);
-    previous = r.slim_energy_end;
+  for (diskify::SlimProxy proxy : kProxies) {
+    CAPTURE(std::string(diskify::to_string(proxy)));
+    double previous = std::numeric_limits<double>::infinity();
+    for (int iterations : {0, 1, 2, 4, 8, 16}) {
+      CAPTURE(iterations);
+      Mesh mesh = base;
+      const diskify::ParameterizeResult r =
+          diskify::parameterize(mesh, slim(iterations, 0.0, proxy));
+      CHECK(r.flipped_triangles == 0);
+      CHECK(r.slim_energy_end <= r.slim_energy_start);
+      if (iterations == 0) CHECK(r.slim_energy_end == r.slim_energy_start);
+      CHECK(r.slim_energy_end <= previous);
+      previous = r.slim_energy_end;
+    }
   }
 }
 
@@ -204,4 +215,39 @@ TEST_CASE("slim atlas: the same seed gives the same UVs, bit for bit") {
     CHECK(differ == 0);
     CHECK(a.parameterization.flipped_triangles == 0);
   }
+}
+
+TEST_CASE("threads: the atlas is the same, bit for bit, for 1, 2 and 8 threads") {
+  const diskify::Soup soup = fixtures::double_torus();
+  for (diskify::Pipeline pipeline : {diskify::Pipeline::segment, diskify::Pipeline::cut})
+    for (diskify::ParamMethod method : {diskify::ParamMethod::slim, diskify::ParamMethod::tutte}) {
+      CAPTURE(std::string(diskify::to_string(pipeline)));
+      CAPTURE(std::string(diskify::to_string(method)));
+      diskify::AtlasOptions options;
+      options.pipeline = pipeline;
+      options.parameterize = slim();
+      options.parameterize.method = method;
+      options.split.max_distortion = method == diskify::ParamMethod::slim ? 0.25 : 1e300;
+      options.cut.segment.samples = 12;  // several charts to share out
+      options.parameterize.threads = 1;
+      diskify::AtlasResult one;
+      diskify::make_atlas(soup, options, one);
+      auto u1 = diskify::halfedge_uv(one.repaired.mesh);
+      for (int threads : {2, 8}) {
+        CAPTURE(threads);
+        options.parameterize.threads = threads;
+        diskify::AtlasResult more;
+        diskify::make_atlas(soup, options, more);
+        REQUIRE(more.repaired.mesh.n_halfedges() == one.repaired.mesh.n_halfedges());
+        auto un = diskify::halfedge_uv(more.repaired.mesh);
+        std::size_t differ = 0;
+        for (auto h : one.repaired.mesh.halfedges())
+          if (!one.repaired.mesh.is_boundary(h)) differ += u1[h] == un[h] ? 0 : 1;
+        CHECK(differ == 0);
+        CHECK(more.parameterization.charts == one.parameterization.charts);
+        CHECK(more.parameterization.slim_iterations == one.parameterization.slim_iterations);
+        CHECK(more.parameterization.slim_energy_end == one.parameterization.slim_energy_end);
+      }
+      if (pipeline == diskify::Pipeline::segment) CHECK(one.parameterization.charts > 2);
+    }
 }

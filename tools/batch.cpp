@@ -305,6 +305,11 @@ int main(int argc, char** argv) {
     std::vector<Job> running;
     std::size_t next = 0;
     const pid_t batch_pid = getpid();
+    const bool user_threads =
+        std::any_of(tool_args.begin(), tool_args.end(),
+                    [](const std::string& a) { return a.rfind("--threads", 0) == 0; });
+    const int worker_threads =
+        std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / std::max(1, jobs));
     auto launch = [&](std::size_t i) {
       const std::string out = (fs::path(outdir) / all_names[i]).string();
       const std::string log = out + ".log";
@@ -316,6 +321,9 @@ int main(int argc, char** argv) {
                      out + ".checker.png", "--picture-size", std::to_string(gallery_size)});
         if (!tool_metrics) args.push_back("--metrics");
       }
+      // The machine's cores shared among the workers, unless the tool's arguments say otherwise.
+      if (!user_threads)
+        args.insert(args.end(), {"--threads", std::to_string(worker_threads)});
       args.insert(args.end(), tool_args.begin(), tool_args.end());
       const pid_t pid = fork();
       if (pid < 0) throw diskify::Error(diskify::ErrorCode::internal, "fork failed");

@@ -1,5 +1,6 @@
 // diskify-bench: runs the pipeline's stages over meshes and prints per-stage seconds (median of
 // several runs) and counts as CSV. A measuring tool, not a test.
+#include <malloc.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
@@ -25,6 +26,25 @@ namespace fs = std::filesystem;
 const char* const kStages[] = {"read",     "repair",       "dual_graph",  "voronoi",   "refine",
                                "merge",    "smooth",       "cut_prepare", "cut_graph", "cut",
                                "validate", "parameterize", "optimize",    "pack",      "write"};
+
+/// Starts a new peak of this process's resident memory (Linux: freed heap is handed back, then
+/// /proc/self/clear_refs resets VmHWM to the current resident size). False where unsupported.
+bool reset_peak_memory() {
+  malloc_trim(0);
+  std::ofstream clear("/proc/self/clear_refs");
+  if (!clear) return false;
+  clear << "5";
+  return static_cast<bool>(clear.flush());
+}
+
+/// The peak resident memory since the last reset_peak_memory(), in bytes (VmHWM); 0 if unknown.
+double peak_memory_bytes() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return 1024.0 * std::atof(line.c_str() + 6);
+  return 0.0;
+}
 
 /// 1-to-4 midpoint subdivision of a soup (polygons fan-triangulated first): 4x the faces, same
 /// shape and topology. Used to make large meshes from the shared ones for scaling runs.
@@ -84,6 +104,8 @@ int main(int argc, char** argv) {
   bool warm_start = false;
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
+  int threads = 0;
+  std::string slim_proxy = "isotropic";
   std::uint64_t seed = 0;
   app.add_option("INPUTS", inputs, "mesh files and/or folders (every .obj .off .ply .stl inside)")
       ->required();
@@ -146,6 +168,13 @@ int main(int argc, char** argv) {
                "start (to measure the warm start)");
   app.add_option("--slim-iterations", slim_iterations, "slim: iterations per chart at most")
       ->capture_default_str();
+  app.add_option("--slim-proxy", slim_proxy, "slim: isotropic or full (SLIM's 2n x 2n proxy)")
+      ->check(CLI::IsMember({"isotropic", "full"}))
+      ->capture_default_str();
+  app.add_option("--threads", threads,
+                 "threads that unwrap charts at once (0 = the machine's cores)")
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
   app.add_option("--slim-tolerance", slim_tolerance, "slim: relative energy decrease to stop at")
       ->capture_default_str();
   app.add_option("--seed", seed, "random seed")->capture_default_str();
@@ -183,6 +212,8 @@ int main(int argc, char** argv) {
     base_atlas.split_squeezed = !keep_squeezed;
     base_atlas.parameterize.slim_iterations = slim_iterations;
     base_atlas.parameterize.slim_tolerance = slim_tolerance;
+    base_atlas.parameterize.threads = threads;
+    base_atlas.parameterize.slim_proxy = diskify::parse_slim_proxy(slim_proxy);
     base_atlas.split.max_distortion =
         tools::parse_max_distortion(max_distortion, base_atlas.parameterize.method);
     base_atlas.split.warm_start = warm_start;
@@ -209,7 +240,7 @@ int main(int argc, char** argv) {
            "regions,seam_length,cut_length,charts,utilization,flipped,degenerate,area_discrepancy,"
            "angle_discrepancy,flipped_fraction,overlap,eval_failed";
     for (const char* s : kStages) csv << "," << s;
-    csv << ",total,status\n";
+    csv << ",total,peak_mb,bytes_per_triangle,status\n";
     std::size_t ok = 0;
     double seam_sum = 0.0, chart_sum = 0.0, cut_sum = 0.0, uv_chart_sum = 0.0;
     struct Config {
@@ -266,6 +297,8 @@ int main(int argc, char** argv) {
           std::map<std::string, std::vector<double>> times;
           tools::Run last;
           std::string status = "ok";
+          const bool measured_memory = reset_peak_memory();
+          double peak = 0.0;
           try {
             for (int r = 0; r < runs; ++r) {
               tools::Run run;
@@ -283,7 +316,10 @@ int main(int argc, char** argv) {
                                       run.soup, run.repaired.mesh, run.repaired.first_triangle);
               }
               for (auto& [name, t] : run.seconds) times[name].push_back(t);
-              if (r + 1 == runs) last = std::move(run);
+              if (r + 1 == runs) {
+                if (measured_memory) peak = peak_memory_bytes();
+                last = std::move(run);
+              }
             }
           } catch (const std::exception& e) {
             status = std::string("error: ") + e.what();
@@ -323,7 +359,13 @@ int main(int argc, char** argv) {
             total += m;
             csv << "," << m;
           }
-          csv << "," << total << "," << status << "\n";
+          csv << "," << total << ",";
+          if (peak > 0.0)
+            csv << peak / (1024.0 * 1024.0) << ","
+                << peak / double(std::max<std::size_t>(1, last.repaired.mesh.n_faces()));
+          else
+            csv << ",";
+          csv << "," << status << "\n";
           if (status == "ok") {
             ++ok;
             seam_sum += seam;

@@ -94,6 +94,17 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
                  "slim: at most this many iterations per chart")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
+  app.add_option("--slim-proxy", a.slim_proxy,
+                 "slim: the quadratic proxy each iteration solves: isotropic (one reweighted "
+                 "Laplacian for u and v, the default) or full (SLIM's 2n x 2n anisotropic proxy, "
+                 "several times slower)")
+      ->check(CLI::IsMember({"isotropic", "full"}))
+      ->capture_default_str();
+  app.add_option("--threads", a.threads,
+                 "threads that unwrap charts at once (0 = the machine's cores); the output is "
+                 "byte-identical for every count")
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
   app.add_option("--slim-tolerance", a.slim_tolerance,
                  "slim: stop when an iteration lowers the energy by less than this fraction")
       ->check(CLI::Range(0.0, 1.0))
@@ -219,7 +230,9 @@ AtlasOptions atlas_options(const CommonArgs& a) {
   AtlasOptions o;
   o.parameterize.method = diskify::parse_param_method(a.param);
   o.parameterize.slim_iterations = a.slim_iterations;
+  o.parameterize.slim_proxy = diskify::parse_slim_proxy(a.slim_proxy);
   o.parameterize.slim_tolerance = a.slim_tolerance;
+  o.parameterize.threads = a.threads;
   o.split.max_distortion = parse_max_distortion(a.max_distortion, o.parameterize.method);
   o.cones.seam_weight = parse_seam_weight(a.seam_weight);
   o.parameterize.boundary = diskify::parse_boundary_shape(a.boundary);

@@ -45,6 +45,19 @@ const char* to_string(BoundaryShape shape);
 /// Inverse of to_string(BoundaryShape); throws diskify::Error(invalid_option) naming the value.
 BoundaryShape parse_boundary_shape(const std::string& name);
 
+/// SLIM's quadratic proxy (parameterize.cpp's slim).
+enum class SlimProxy {
+  isotropic,  ///< the default: one reweighted Laplacian for u and v (n x n, the mean of SLIM's two
+              ///< weights per triangle); about 8x cheaper to factor, and measured on the shared
+              ///< meshes no worse in energy per second (BENCHMARKS.md)
+  full        ///< SLIM's 2n x 2n proxy with the anisotropic weight matrix W_T of each triangle
+};
+
+/// "isotropic", "full".
+const char* to_string(SlimProxy proxy);
+/// Inverse of to_string(SlimProxy); throws diskify::Error(invalid_option) naming the value.
+SlimProxy parse_slim_proxy(const std::string& name);
+
 struct ParameterizeOptions {
   ParamMethod method = ParamMethod::tutte;          ///< per-chart method
   BoundaryShape boundary = BoundaryShape::rounded;  ///< fixed boundary of tutte, mvc, harmonic
@@ -58,6 +71,7 @@ struct ParameterizeOptions {
                                   ///< this fraction of it (>= 0)
   int slim_refresh = 1;           ///< slim: refactor SLIM's proxy every this many iterations (>= 1)
   int slim_memory = 0;            ///< slim: L-BFGS pairs that correct a stale proxy (>= 0)
+  SlimProxy slim_proxy = SlimProxy::isotropic;  ///< slim: the quadratic proxy
   /// slim: reject every line-search step that would make the chart's boundary fold at a vertex
   /// or cross itself, so the map stays a bijection (its start is one). Costs distortion where
   /// the unguarded optimum overlaps; split_charts and the cut pipeline use it only for charts
@@ -67,6 +81,10 @@ struct ParameterizeOptions {
   /// faces before a slit) when every one of its triangles has positive UV area, instead of the
   /// mean-value map; a chart with a flipped or collapsed triangle gets the usual start.
   bool warm_start = false;
+  /// Threads that unwrap charts at once (OpenMP): 0 = the machine's cores. Every chart's map is
+  /// computed on one thread from its own inputs only, so the result is byte-identical for every
+  /// thread count.
+  int threads = 0;
 };
 
 struct ParameterizeResult {

@@ -25,9 +25,14 @@ struct SlimWorkspace {
   SparseMatrix system;                        ///< 2n x 2n proxy, lower triangle
   std::vector<std::array<int, 18>> tri_pos;   ///< per triangle and corner pair p >= q: value
                                               ///< positions of (2p, 2q), (2p or 2p+1, 2q+1)
-  std::vector<int> diagonal_pos;              ///< value position of each diagonal entry
+  std::vector<int> diagonal_pos;              ///< value position of each diagonal entry (of the
+                                              ///< proxy in use)
   Eigen::SimplicialLDLT<SparseMatrix> ldlt;
-  Eigen::VectorXd x, g, d, trial;                     ///< point, gradient, direction, trial point
+  SparseMatrix isotropic;                         ///< n x n isotropic proxy, lower triangle
+  std::vector<std::array<int, 9>> isotropic_pos;  ///< per triangle and corner pair (k, l): value
+                                                  ///< position of (t[k], t[l]), -1 if t[k] < t[l]
+  Eigen::VectorXd half_in, half_out, solved;      ///< one coordinate of a solve; a solved 2n-vector
+  Eigen::VectorXd x, g, d, trial;                 ///< point, gradient, direction, trial point
   std::vector<Eigen::VectorXd> history_s, history_y;  ///< L-BFGS pairs (ring buffer)
   std::vector<double> history_rho;
 };

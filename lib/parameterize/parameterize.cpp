@@ -17,10 +17,12 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <string>
 #include <vector>
 
 #include "detail/regions.hpp"
+#include "detail/threads.hpp"
 #include "diskify/error.hpp"
 #include "methods.hpp"
 
@@ -90,6 +92,23 @@ BoundaryShape parse_boundary_shape(const std::string& name) {
                                              "' (expected rounded, ellipse, circle or square)");
 }
 
+const char* to_string(SlimProxy proxy) {
+  switch (proxy) {
+    case SlimProxy::isotropic:
+      return "isotropic";
+    case SlimProxy::full:
+      return "full";
+  }
+  return "unknown";
+}
+
+SlimProxy parse_slim_proxy(const std::string& name) {
+  for (SlimProxy p : {SlimProxy::isotropic, SlimProxy::full})
+    if (name == to_string(p)) return p;
+  throw Error(ErrorCode::invalid_option,
+              "unknown slim proxy '" + name + "' (expected isotropic or full)");
+}
+
 // ------------------------------------------------------------------------------------------------
 // Driver
 
@@ -98,6 +117,30 @@ namespace {
 /// A chart's UVs beyond this magnitude (or non-finite) are a failed map: areas and lengths of
 /// such coordinates overflow.
 constexpr double kMaxUv = 0x1p500;
+
+/// One thread's buffers: vertex stamps of mesh size and the per-chart buffers and solvers,
+/// reused from chart to chart.
+struct ChartWorker {
+  explicit ChartWorker(std::size_t n_vertices)
+      : v_stamp(n_vertices, -1), v_bstamp(n_vertices, -1), v_local(n_vertices, -1) {}
+  std::vector<int> v_stamp, v_bstamp, v_local;
+  std::vector<OpenMesh::VertexHandle> region_vertices, boundary;
+  std::vector<OpenMesh::HalfedgeHandle> boundary_halfedges;
+  std::vector<int> stack;
+  std::vector<double> areas;
+  std::vector<Vec2> local_uv;
+  Chart chart;
+  Workspace ws;
+  std::string why;
+};
+
+/// What one chart adds to the result.
+struct ChartOutcome {
+  ParameterizeResult counts;
+  param::SlimStats slim;
+  double seconds = 0.0, optimize_seconds = 0.0;
+  std::exception_ptr error;
+};
 
 /// parameterize() on every region (only == nullptr) or on the listed ones.
 ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& options,
@@ -136,6 +179,13 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   if (options.slim_memory < 0)
     throw Error(ErrorCode::invalid_option,
                 "slim_memory must be >= 0 (got " + std::to_string(options.slim_memory) + ")");
+  if (options.slim_proxy != SlimProxy::isotropic && options.slim_proxy != SlimProxy::full)
+    throw Error(
+        ErrorCode::invalid_option,
+        "unknown slim proxy (value " + std::to_string(static_cast<int>(options.slim_proxy)) + ")");
+  if (options.threads < 0)
+    throw Error(ErrorCode::invalid_option,
+                "threads must be >= 0 (got " + std::to_string(options.threads) + ")");
   if (options.slim_iterations < 0)
     throw Error(ErrorCode::invalid_option, "slim_iterations must be >= 0 (got " +
                                                std::to_string(options.slim_iterations) + ")");
@@ -152,46 +202,6 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   result.charts = static_cast<std::size_t>(k);
   if (k == 0) return result;
 
-  // Scratch of mesh size, stamped with the region id (never cleared).
-  std::vector<int> v_stamp(mesh.n_vertices(), -1);   // vertex belongs to the current region
-  std::vector<int> v_bstamp(mesh.n_vertices(), -1);  // vertex is on the current boundary loop
-  std::vector<int> v_local(mesh.n_vertices(), -1);   // local index (valid when v_stamp == r)
-  std::vector<int> h_stamp(mesh.n_halfedges(), -1);  // boundary halfedge already walked
-  std::vector<int> f_stamp(mesh.n_faces(), -1);      // face reached by the connectivity search
-  // Per-region buffers, reused.
-  std::vector<VertexHandle> region_vertices, boundary;
-  std::vector<HalfedgeHandle> boundary_halfedges;
-  std::vector<int> stack;
-  std::vector<double> areas;
-  std::vector<Vec2> local_uv;
-  Chart chart;
-  Workspace ws;
-  param::SlimStats slim_stats;
-  std::string why;
-
-  const std::size_t step_limit = mesh.n_halfedges() + 1;
-  auto in_region = [&](HalfedgeHandle h, int r) {
-    return !mesh.is_boundary(h) && region[mesh.face_handle(h)] == r;
-  };
-  auto count_flips = [&](const std::vector<Vec2>& q) {
-    std::size_t flips = 0;
-    for (const auto& t : chart.triangles)
-      if (signed_area(q[t[0]], q[t[1]], q[t[2]]) < 0.0) ++flips;
-    return flips;
-  };
-  auto usable_map = [&](const std::vector<Vec2>& q) {
-    double area = 0.0;
-    for (const Vec2& p : q)
-      if (!(std::abs(p[0]) < kMaxUv) || !(std::abs(p[1]) < kMaxUv)) return false;
-    for (const auto& t : chart.triangles) area += std::abs(signed_area(q[t[0]], q[t[1]], q[t[2]]));
-    return area > 0.0 && std::isfinite(area);
-  };
-  auto fall_back_to_tutte = [&](BoundaryShape shape) {
-    param::tutte(chart, shape, ws, local_uv);
-    ++result.fallbacks;
-    ++result.fallbacks_to_tutte;
-  };
-
   const int count = only ? static_cast<int>(only->size()) : k;
   if (only) {
     result.charts = only->size();
@@ -200,32 +210,72 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
         throw Error(ErrorCode::invalid_option, "parameterize_regions: region " + std::to_string(r) +
                                                    " is not in 0.." + std::to_string(k - 1));
   }
-  for (int i_chart = 0; i_chart < count; ++i_chart) {
-    const int r = only ? (*only)[i_chart] : i_chart;
+
+  // Scratch of mesh size, stamped with the region id (never cleared). A face and a boundary
+  // halfedge belong to one region, so the threads share these; vertices are shared between
+  // regions, so each thread stamps its own (ChartWorker).
+  std::vector<int> h_stamp(mesh.n_halfedges(), -1);  // boundary halfedge already walked
+  std::vector<int> f_stamp(mesh.n_faces(), -1);      // face reached by the connectivity search
+  const std::size_t step_limit = mesh.n_halfedges() + 1;
+  auto in_region = [&](HalfedgeHandle h, int r) {
+    return !mesh.is_boundary(h) && region[mesh.face_handle(h)] == r;
+  };
+
+  // One chart, from the region's faces to its corners' UVs. Touches only the region's own faces,
+  // halfedges and UVs, and the worker's buffers: charts run on any thread in any order, and each
+  // one's UVs and counts do not depend on which.
+  auto unwrap = [&](int r, ChartWorker& w, ChartOutcome& out) {
+    std::vector<int>& v_stamp = w.v_stamp;    // vertex belongs to the current region
+    std::vector<int>& v_bstamp = w.v_bstamp;  // vertex is on the current boundary loop
+    std::vector<int>& v_local = w.v_local;    // local index (valid when v_stamp == r)
+    Chart& chart = w.chart;
+    Workspace& ws = w.ws;
+    std::vector<Vec2>& local_uv = w.local_uv;
+    ParameterizeResult& res = out.counts;
+    auto count_flips = [&](const std::vector<Vec2>& q) {
+      std::size_t flips = 0;
+      for (const auto& t : chart.triangles)
+        if (signed_area(q[t[0]], q[t[1]], q[t[2]]) < 0.0) ++flips;
+      return flips;
+    };
+    auto usable_map = [&](const std::vector<Vec2>& q) {
+      double area = 0.0;
+      for (const Vec2& p : q)
+        if (!(std::abs(p[0]) < kMaxUv) || !(std::abs(p[1]) < kMaxUv)) return false;
+      for (const auto& t : chart.triangles)
+        area += std::abs(signed_area(q[t[0]], q[t[1]], q[t[2]]));
+      return area > 0.0 && std::isfinite(area);
+    };
+    auto fall_back_to_tutte = [&](BoundaryShape shape) {
+      param::tutte(chart, shape, ws, local_uv);
+      ++res.fallbacks;
+      ++res.fallbacks_to_tutte;
+    };
+    const auto chart_begin = std::chrono::steady_clock::now();
     const int* faces = groups.faces.data() + groups.start[r];
     const int nf = groups.start[r + 1] - groups.start[r];
 
     // 1. Vertices and boundary halfedges of the region.
-    region_vertices.clear();
-    boundary_halfedges.clear();
+    w.region_vertices.clear();
+    w.boundary_halfedges.clear();
     for (int i = 0; i < nf; ++i) {
       for (HalfedgeHandle h : mesh.fh_range(FaceHandle(faces[i]))) {
         const VertexHandle v = mesh.to_vertex_handle(h);
         if (v_stamp[v.idx()] != r) {
           v_stamp[v.idx()] = r;
-          region_vertices.push_back(v);
+          w.region_vertices.push_back(v);
         }
-        if (!in_region(mesh.opposite_halfedge_handle(h), r)) boundary_halfedges.push_back(h);
+        if (!in_region(mesh.opposite_halfedge_handle(h), r)) w.boundary_halfedges.push_back(h);
       }
     }
-    if (boundary_halfedges.empty()) not_a_disk(r, "no boundary: closed surface");
+    if (w.boundary_halfedges.empty()) not_a_disk(r, "no boundary: closed surface");
 
     // 2. Walk the boundary loops. Loop order: vertex i is from_vertex of the i-th halfedge; the
     // region's faces lie to the left, so increasing angle on the circle is counter-clockwise.
-    boundary.clear();
+    w.boundary.clear();
     chart.boundary_length.clear();
     int loops = 0;
-    for (HalfedgeHandle h0 : boundary_halfedges) {
+    for (HalfedgeHandle h0 : w.boundary_halfedges) {
       if (h_stamp[h0.idx()] == r) continue;
       ++loops;
       HalfedgeHandle h = h0;
@@ -241,8 +291,8 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
           not_a_disk(r, "boundary vertex " + std::to_string(v.idx()) + " is visited twice");
         v_bstamp[v.idx()] = r;
         if (loops == 1) {
-          v_local[v.idx()] = static_cast<int>(boundary.size());
-          boundary.push_back(v);
+          v_local[v.idx()] = static_cast<int>(w.boundary.size());
+          w.boundary.push_back(v);
           chart.boundary_length.push_back(mesh.calc_edge_length(h));
         }
         // Next boundary halfedge out of to_vertex(h): rotate inside the region around it.
@@ -259,12 +309,12 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
     if (loops != 1) not_a_disk(r, std::to_string(loops) + " boundary loops");
 
     // 3. Edge-connected, Euler characteristic 1.
-    stack.assign(1, faces[0]);
+    w.stack.assign(1, faces[0]);
     f_stamp[faces[0]] = r;
     int reached = 0;
-    while (!stack.empty()) {
-      const int f = stack.back();
-      stack.pop_back();
+    while (!w.stack.empty()) {
+      const int f = w.stack.back();
+      w.stack.pop_back();
       ++reached;
       for (HalfedgeHandle h : mesh.fh_range(FaceHandle(f))) {
         const HalfedgeHandle o = mesh.opposite_halfedge_handle(h);
@@ -272,21 +322,21 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
         const int g = mesh.face_handle(o).idx();
         if (f_stamp[g] != r) {
           f_stamp[g] = r;
-          stack.push_back(g);
+          w.stack.push_back(g);
         }
       }
     }
     if (reached != nf) not_a_disk(r, "not edge-connected");
-    const long long n_edges = (3LL * nf + static_cast<long long>(boundary_halfedges.size())) / 2;
-    const long long chi = static_cast<long long>(region_vertices.size()) - n_edges + nf;
+    const long long n_edges = (3LL * nf + static_cast<long long>(w.boundary_halfedges.size())) / 2;
+    const long long chi = static_cast<long long>(w.region_vertices.size()) - n_edges + nf;
     if (chi != 1) not_a_disk(r, "Euler characteristic " + std::to_string(chi));
 
     // 4. The chart in local numbering: boundary 0..nb-1 in loop order, then interior vertices.
     chart.region = r;
-    chart.nb = static_cast<int>(boundary.size());
+    chart.nb = static_cast<int>(w.boundary.size());
     chart.points.clear();
-    for (VertexHandle v : boundary) chart.points.push_back(mesh.point(v));
-    for (VertexHandle v : region_vertices) {
+    for (VertexHandle v : w.boundary) chart.points.push_back(mesh.point(v));
+    for (VertexHandle v : w.region_vertices) {
       if (v_bstamp[v.idx()] == r) continue;
       v_local[v.idx()] = static_cast<int>(chart.points.size());
       chart.points.push_back(mesh.point(v));
@@ -303,6 +353,7 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
     local_uv.assign(chart.points.size(), Vec2(0, 0));
 
     // 5. The chart's UVs by the requested method; failures fall back (and are counted).
+    std::string& why = w.why;
     switch (options.method) {
       case ParamMethod::tutte:
         param::tutte(chart, options.boundary, ws, local_uv);
@@ -320,10 +371,10 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
         }
         const std::size_t flips = count_flips(local_uv);
         if (flips == 0 || !options.harmonic_fallback) break;
-        result.harmonic_flips_replaced += flips;
+        res.harmonic_flips_replaced += flips;
         if (solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why)) {
-          ++result.fallbacks;
-          ++result.fallbacks_to_mvc;
+          ++res.fallbacks;
+          ++res.fallbacks_to_mvc;
         } else {
           fall_back_to_tutte(options.boundary);
         }
@@ -358,9 +409,9 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
           for (Vec2& q : local_uv) q *= scale;
         ArapStats stats;
         const bool ok = param::run_arap(chart, options, ws, local_uv, stats);
-        result.arap_iterations += stats.iterations;
-        result.arap_step_halvings += stats.halvings;
-        result.arap_rejected_steps += stats.rejected;
+        res.arap_iterations += stats.iterations;
+        res.arap_step_halvings += stats.halvings;
+        res.arap_rejected_steps += stats.rejected;
         if (!ok) fall_back_to_tutte(BoundaryShape::circle);
         break;
       }
@@ -391,8 +442,8 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
             param::tutte(chart, start, ws, local_uv);
         }
         const auto begin = std::chrono::steady_clock::now();
-        const bool ok = param::run_slim(chart, options, ws, local_uv, slim_stats);
-        result.optimize_seconds +=
+        const bool ok = param::run_slim(chart, options, ws, local_uv, out.slim);
+        out.optimize_seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
         if (!ok) fall_back_to_tutte(BoundaryShape::circle);
         break;
@@ -408,15 +459,15 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
       if (options.method != ParamMethod::mvc &&
           solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why) &&
           usable_map(local_uv)) {
-        ++result.fallbacks;
-        ++result.fallbacks_to_mvc;
+        ++res.fallbacks;
+        ++res.fallbacks_to_mvc;
       } else {
         fall_back_to_tutte(BoundaryShape::circle);
       }
     }
 
     // 6. Write the corners, classify the triangles.
-    areas.resize(static_cast<std::size_t>(nf));
+    w.areas.resize(static_cast<std::size_t>(nf));
     double chart_area = 0.0;
     for (int i = 0; i < nf; ++i) {
       const HalfedgeHandle h0 = mesh.halfedge_handle(FaceHandle(faces[i]));
@@ -427,15 +478,71 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
       uv[h0] = a;
       uv[h1] = b;
       uv[h2] = c;
-      areas[i] = signed_area(a, b, c);
-      chart_area += std::abs(areas[i]);
+      w.areas[i] = signed_area(a, b, c);
+      chart_area += std::abs(w.areas[i]);
     }
     const double threshold = kDegenerateRelArea * chart_area;
     for (int i = 0; i < nf; ++i) {
-      if (areas[i] < 0.0) ++result.flipped_triangles;
-      if (std::abs(areas[i]) <= threshold) ++result.degenerate_triangles;
+      if (w.areas[i] < 0.0) ++res.flipped_triangles;
+      if (std::abs(w.areas[i]) <= threshold) ++res.degenerate_triangles;
+    }
+    out.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - chart_begin).count();
+  };
+
+  // Largest charts first, so that no thread is left with a big one at the end; the order does
+  // not change any chart's result.
+  std::vector<int> order(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) order[i] = i;
+  auto chart_faces = [&](int i) {
+    const int r = only ? (*only)[i] : i;
+    return groups.start[r + 1] - groups.start[r];
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return chart_faces(a) > chart_faces(b); });
+  std::vector<ChartOutcome> outcomes(static_cast<std::size_t>(count));
+  const int threads = detail::thread_count(options.threads, count);
+  const auto loop_begin = std::chrono::steady_clock::now();
+#pragma omp parallel num_threads(threads)
+  {
+    ChartWorker w(mesh.n_vertices());
+#pragma omp for schedule(dynamic, 1)
+    for (int i = 0; i < count; ++i) {
+      const int slot = order[i];
+      try {
+        unwrap(only ? (*only)[slot] : slot, w, outcomes[slot]);
+      } catch (...) {
+        outcomes[slot].error = std::current_exception();
+      }
     }
   }
+  const double loop_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_begin).count();
+
+  // Counts in chart order (the energies are floating-point sums): the same for any thread count.
+  // The first failed chart's error, as a serial loop would have thrown it.
+  param::SlimStats slim_stats;
+  double chart_seconds = 0.0, optimize_seconds = 0.0;
+  for (ChartOutcome& out : outcomes) {
+    if (out.error) std::rethrow_exception(out.error);
+    const std::size_t charts = result.charts;
+    accumulate(result, out.counts);
+    result.charts = charts;
+    slim_stats.iterations += out.slim.iterations;
+    slim_stats.halvings += out.slim.halvings;
+    slim_stats.factorizations += out.slim.factorizations;
+    slim_stats.guarded += out.slim.guarded;
+    slim_stats.skipped += out.slim.skipped;
+    slim_stats.energy_start += out.slim.energy_start;
+    slim_stats.energy_end += out.slim.energy_end;
+    slim_stats.area += out.slim.area;
+    chart_seconds += out.seconds;
+    optimize_seconds += out.optimize_seconds;
+  }
+  // The optimization's share of the loop's wall time (the charts' own seconds add up to more
+  // than the wall time when threads run them at once).
+  result.optimize_seconds =
+      chart_seconds > 0.0 ? loop_seconds * std::min(1.0, optimize_seconds / chart_seconds) : 0.0;
   result.slim_iterations = slim_stats.iterations;
   result.slim_halvings = slim_stats.halvings;
   result.slim_factorizations = slim_stats.factorizations;

@@ -16,6 +16,16 @@
 /// the chart's vertex adjacency with 2x2 blocks: pattern and fill-reducing ordering are computed
 /// once per chart (analyzePattern), only the values are factored again.
 ///
+/// The default proxy (SlimProxy::isotropic) replaces each W_T^2 by the mean of its eigenvalues
+/// times the identity: K becomes blockdiag(L, L) with L = sum_T A_T (w1 + w2) grad^T grad, a
+/// reweighted cotangent-like Laplacian, the same for u and v. It is still SPD, and the gradient
+/// is still the true energy's, so d is a descent direction and the line search below keeps all
+/// its guarantees; only the step's quality changes. One n x n factorization serves both
+/// coordinates: about 8x fewer operations than the 2n x 2n one (fill is 4x, flops 8x). Measured
+/// over the shared meshes at the same iteration cap and tolerance, both pipelines end with lower
+/// mean area and angle discrepancy in a fraction of the time (BENCHMARKS.md "The isotropic
+/// proxy").
+///
 /// The factorization is the cost of an iteration. So the proxy is refactored only every
 /// `slim_refresh` iterations; in between, the directions come from L-BFGS (Nocedal 1980) with the
 /// last factored proxy as its initial inverse Hessian, which corrects the stale proxy with the
@@ -72,6 +82,17 @@ double first_collapse(double a, double b, double c) {
   for (double root : {q / a, q != 0.0 ? c / q : inf})
     if (root > 0.0 && root < t) t = root;
   return t;
+}
+
+/// SLIM's weights w_i^2 = (1 + s_i)(1 + s_i^2) / s_i^3 of J's singular values s1 >= s2 > 0.
+void slim_weights(const Eigen::Matrix2d& j, double& w1, double& w2) {
+  const Eigen::Matrix2d jjt = j * j.transpose();
+  const double det = j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0);
+  const double mean = 0.5 * (jjt(0, 0) + jjt(1, 1));
+  const double radius = std::hypot(0.5 * (jjt(0, 0) - jjt(1, 1)), jjt(0, 1));
+  const double s1 = std::sqrt(mean + radius), s2 = det / s1;
+  w1 = (1.0 + s1) * (1.0 + s1 * s1) / (s1 * s1 * s1);
+  w2 = (1.0 + s2) * (1.0 + s2 * s2) / (s2 * s2 * s2);
 }
 
 /// The energy, its gradient and SLIM's proxy on one chart. Points and gradients are 2n-vectors
@@ -222,13 +243,9 @@ class Problem {
       const auto& t = c_.triangles[f];
       const Eigen::Matrix2d j = jacobian(x, f);
       const Eigen::Matrix2d jjt = j * j.transpose();
-      const double det = j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0);
       const double phi = 0.5 * std::atan2(2.0 * jjt(0, 1), jjt(0, 0) - jjt(1, 1));
-      const double mean = 0.5 * (jjt(0, 0) + jjt(1, 1));
-      const double radius = std::hypot(0.5 * (jjt(0, 0) - jjt(1, 1)), jjt(0, 1));
-      const double s1 = std::sqrt(mean + radius), s2 = det / s1;
-      const double w1 = (1.0 + s1) * (1.0 + s1 * s1) / (s1 * s1 * s1);
-      const double w2 = (1.0 + s2) * (1.0 + s2 * s2) / (s2 * s2 * s2);
+      double w1 = 0.0, w2 = 0.0;
+      slim_weights(j, w1, w2);
       const double cp = std::cos(phi), sp = std::sin(phi);
       const double m00 = 2.0 * af * (cp * cp * w1 + sp * sp * w2);  // 2 A W^2
       const double m11 = 2.0 * af * (sp * sp * w1 + cp * cp * w2);
@@ -255,6 +272,61 @@ class Problem {
     for (int i = 0; i < 2 * n_; ++i) trace += value[s_.diagonal_pos[i]];
     const double mu = kSlimProximal * trace / (2.0 * n_);
     for (int i = 0; i < 2 * n_; ++i) value[s_.diagonal_pos[i]] += mu;
+  }
+
+  /// The isotropic proxy's pattern (n x n, lower triangle): the chart's vertex adjacency, and
+  /// per triangle the value position of each corner pair p >= q (-1 for p < q).
+  void build_isotropic_pattern() {
+    s_.pattern.clear();
+    for (const auto& t : c_.triangles)
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l)
+          if (t[k] >= t[l]) s_.pattern.emplace_back(t[k], t[l], 0.0);
+    s_.isotropic.resize(n_, n_);
+    s_.isotropic.setFromTriplets(s_.pattern.begin(), s_.pattern.end());
+    s_.isotropic.makeCompressed();
+    const int* outer = s_.isotropic.outerIndexPtr();
+    const int* inner = s_.isotropic.innerIndexPtr();
+    auto position = [&](int row, int col) {  // of a stored entry
+      return static_cast<int>(std::lower_bound(inner + outer[col], inner + outer[col + 1], row) -
+                              inner);
+    };
+    s_.isotropic_pos.resize(nf_);
+    for (std::size_t f = 0; f < nf_; ++f) {
+      const auto& t = c_.triangles[f];
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l)
+          s_.isotropic_pos[f][3 * k + l] = t[k] >= t[l] ? position(t[k], t[l]) : -1;
+    }
+    s_.diagonal_pos.resize(static_cast<std::size_t>(n_));
+    for (int i = 0; i < n_; ++i) s_.diagonal_pos[i] = position(i, i);
+  }
+
+  /// The isotropic proxy's values at x: the weighted Laplacian sum_T A_T (w1 + w2) grad^T grad,
+  /// SLIM's weight matrix W_T^2 replaced by the mean of its eigenvalues times the identity, plus
+  /// the proximal term. It is SPD like SLIM's, so its direction is a descent direction of the
+  /// same energy; it is the same matrix for u and v, so a factorization is n x n instead of
+  /// 2n x 2n (about 8x fewer operations) and the two coordinates share it.
+  void assemble_isotropic_proxy(const Eigen::VectorXd& x) {
+    double* value = s_.isotropic.valuePtr();
+    std::fill(value, value + s_.isotropic.nonZeros(), 0.0);
+    for (std::size_t f = 0; f < nf_; ++f) {
+      const double af = s_.area[f];
+      if (af == 0.0) continue;
+      double w1 = 0.0, w2 = 0.0;
+      slim_weights(jacobian(x, f), w1, w2);
+      const double m = af * (w1 + w2);
+      const auto &gx = s_.gx[f], &gy = s_.gy[f];
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l) {
+          const int pos = s_.isotropic_pos[f][3 * k + l];
+          if (pos >= 0) value[pos] += m * (gx[k] * gx[l] + gy[k] * gy[l]);
+        }
+    }
+    double trace = 0.0;
+    for (int i = 0; i < n_; ++i) trace += value[s_.diagonal_pos[i]];
+    const double mu = kSlimProximal * trace / n_;
+    for (int i = 0; i < n_; ++i) value[s_.diagonal_pos[i]] += mu;
   }
 
  private:
@@ -349,7 +421,25 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
             memory = options.slim_memory;
   const double tol = options.slim_tolerance;
 
-  problem.build_pattern();
+  const bool iso = options.slim_proxy == SlimProxy::isotropic;
+  if (iso)
+    problem.build_isotropic_pattern();
+  else
+    problem.build_pattern();
+  // K^-1 v: the isotropic proxy is blockdiag(L, L) in (u, v) order, so u and v are solved apart.
+  auto apply_inverse = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
+    if (!iso) {
+      out = s.ldlt.solve(in);
+      return;
+    }
+    out.resize(2 * n);
+    s.half_in.resize(n);
+    for (int k = 0; k < 2; ++k) {
+      for (int i = 0; i < n; ++i) s.half_in[i] = in[2 * i + k];
+      s.half_out = s.ldlt.solve(s.half_in);
+      for (int i = 0; i < n; ++i) out[2 * i + k] = s.half_out[i];
+    }
+  };
   Eigen::VectorXd& g = s.g;
   Eigen::VectorXd& trial = s.trial;
   Eigen::VectorXd& d = s.d;
@@ -366,12 +456,16 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
     int stored = 0, newest = -1;  // ring buffer of (s, y) pairs
     for (int it = 0; it < max_it; ++it) {
       if (it % refresh == 0) {
-        problem.assemble_proxy(x);
+        if (iso)
+          problem.assemble_isotropic_proxy(x);
+        else
+          problem.assemble_proxy(x);
+        const SparseMatrix& sys = iso ? s.isotropic : s.system;
         if (!analyzed) {
-          s.ldlt.analyzePattern(s.system);
+          s.ldlt.analyzePattern(sys);
           analyzed = true;
         }
-        s.ldlt.factorize(s.system);
+        s.ldlt.factorize(sys);
         if (s.ldlt.info() != Eigen::Success) return false;
         ++stats.factorizations;
       }
@@ -383,7 +477,8 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
         alpha[slot] = s.history_rho[slot] * s.history_s[slot].dot(d);
         d -= alpha[slot] * s.history_y[slot];
       }
-      d = s.ldlt.solve(d);
+      apply_inverse(d, s.solved);
+      d.swap(s.solved);
       for (int i = stored - 1; i >= 0; --i) {
         const int slot = (newest - i + m) % m;
         const double beta = s.history_rho[slot] * s.history_y[slot].dot(d);
@@ -393,7 +488,8 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
       double slope = d.dot(g);
       if (!(slope < 0.0) || !d.allFinite()) {  // not a descent direction: drop the history
         stored = 0;
-        d = -s.ldlt.solve(g);
+        apply_inverse(g, d);
+        d = -d;
         slope = d.dot(g);
         if (!(slope < 0.0) || !d.allFinite()) break;
       }

@@ -155,6 +155,9 @@ def tool_arguments(out, gallery, gallery_size, tool_args):
                  out + ".checker.png", "--picture-size", str(gallery_size)]
         if not any(a.split("=")[0] == "--metrics" for a in tool_args):
             args.append("--metrics")
+    # Many meshes run at once on the workers: one thread each, unless the tool's arguments say.
+    if not any(a.split("=")[0] == "--threads" for a in tool_args):
+        args += ["--threads", "1"]
     return args + list(tool_args)
 
 
