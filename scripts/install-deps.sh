@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages Diskify needs to build, test and run: the Python module's
 # (pybind11, numpy, pytest, Dask for diskify.batch) and the fuzz targets' (clang-14 with its
-# sanitizer and libFuzzer runtimes, libclang-rt-14-dev, and llvm-14's symbolizer, for
+# sanitizer and libFuzzer runtimes, libclang-rt-14-dev, llvm-14's symbolizer, and libomp-14-dev,
+# the OpenMP runtime clang links the library's threads with, for
 # scripts/fuzz.sh) included.
 # Usage: sudo scripts/install-deps.sh [--blender]   (as root, no sudo needed)
 #   --blender  also Debian's Blender 3.4 (about 130 packages, 0.9 GB), for the add-on's test
@@ -13,7 +14,7 @@ packages=(
   libtinygltf-dev libstb-dev
   pybind11-dev python3-dev python3-numpy python3-pytest python3-distributed
   python3-setuptools python3-wheel python3-pip python3-venv
-  clang-14 libclang-rt-14-dev llvm-14
+  clang-14 libclang-rt-14-dev llvm-14 libomp-14-dev
 )
 for arg in "$@"; do
   case "$arg" in

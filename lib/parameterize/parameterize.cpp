@@ -501,19 +501,25 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return chart_faces(a) > chart_faces(b); });
   std::vector<ChartOutcome> outcomes(static_cast<std::size_t>(count));
+  auto run = [&](int i, ChartWorker& w) {
+    const int slot = order[i];
+    try {
+      unwrap(only ? (*only)[slot] : slot, w, outcomes[slot]);
+    } catch (...) {
+      outcomes[slot].error = std::current_exception();
+    }
+  };
   const int threads = detail::thread_count(options.threads, count);
   const auto loop_begin = std::chrono::steady_clock::now();
-#pragma omp parallel num_threads(threads)
-  {
+  if (threads == 1) {  // no OpenMP team at all
     ChartWorker w(mesh.n_vertices());
+    for (int i = 0; i < count; ++i) run(i, w);
+  } else {
+#pragma omp parallel num_threads(threads)
+    {
+      ChartWorker w(mesh.n_vertices());
 #pragma omp for schedule(dynamic, 1)
-    for (int i = 0; i < count; ++i) {
-      const int slot = order[i];
-      try {
-        unwrap(only ? (*only)[slot] : slot, w, outcomes[slot]);
-      } catch (...) {
-        outcomes[slot].error = std::current_exception();
-      }
+      for (int i = 0; i < count; ++i) run(i, w);
     }
   }
   const double loop_seconds =
