@@ -53,4 +53,18 @@ $bench "$meshes" --runs 1 --pack skyline --csv "$out/pack_skyline.csv"
 # Tables 1 and 2: every preset with every method.
 $bench "$meshes" --runs 1 --presets voronoi,voronoi-iter,disks-geodesic,disks-angle,cut-geodesic,cut-angle \
   --methods tutte,mvc,harmonic,lscm,arap --table "$out/tables.md" --csv "$out/tables.csv"
+# Scale (issue 11): slim's isotropic proxy against SLIM's full one, one thread; threads 1 and 2
+# on the two large meshes (medians of 3); the midpoint-subdivided kitten up to 1.7M triangles
+# (slow: minutes at level 2), with peak memory per triangle in every CSV.
+for pl in segment cut; do
+  for proxy in isotropic full; do
+    $bench "$meshes" --runs 1 --threads 1 --pipeline "$pl" --slim-proxy "$proxy" \
+      --csv "$out/scale_${pl}_${proxy}.csv"
+  done
+  for t in 1 2; do
+    $bench "$meshes/turbineblade.ply" "$meshes/kitten.obj" --runs 3 --threads "$t" --pipeline "$pl" \
+      --csv "$out/scale_${pl}_threads_$t.csv"
+  done
+done
+$bench "$meshes/kitten.obj" --runs 1 --threads 2 --subdivide 0 1 2 --csv "$out/scale_kitten_subdivided.csv"
 echo "results in $out/"
