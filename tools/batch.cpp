@@ -322,8 +322,7 @@ int main(int argc, char** argv) {
         if (!tool_metrics) args.push_back("--metrics");
       }
       // The machine's cores shared among the workers, unless the tool's arguments say otherwise.
-      if (!user_threads)
-        args.insert(args.end(), {"--threads", std::to_string(worker_threads)});
+      if (!user_threads) args.insert(args.end(), {"--threads", std::to_string(worker_threads)});
       args.insert(args.end(), tool_args.begin(), tool_args.end());
       const pid_t pid = fork();
       if (pid < 0) throw diskify::Error(diskify::ErrorCode::internal, "fork failed");

@@ -104,8 +104,8 @@ int main(int argc, char** argv) {
   bool warm_start = false;
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
-  int threads = 0;
-  std::string slim_proxy = "isotropic";
+  int threads = diskify::ParameterizeOptions{}.threads;
+  std::string slim_proxy = diskify::to_string(diskify::ParameterizeOptions{}.slim_proxy);
   std::uint64_t seed = 0;
   app.add_option("INPUTS", inputs, "mesh files and/or folders (every .obj .off .ply .stl inside)")
       ->required();

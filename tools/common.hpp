@@ -88,8 +88,8 @@ struct CommonArgs {
   std::string seam_weight = "none";     ///< diskify-cut: a number >= 0, or "none" (no branches)
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
-  int threads = 0;  ///< --threads: 0 = the machine's cores
-  std::string slim_proxy = "isotropic";
+  int threads = diskify::ParameterizeOptions{}.threads;  ///< --threads: 0 = the machine's cores
+  std::string slim_proxy = diskify::to_string(diskify::ParameterizeOptions{}.slim_proxy);
 };
 
 /// Declares the shared options on `app`; `default_output` describes the -o default.

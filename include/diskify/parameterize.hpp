@@ -49,7 +49,8 @@ BoundaryShape parse_boundary_shape(const std::string& name);
 enum class SlimProxy {
   isotropic,  ///< the default: one reweighted Laplacian for u and v (n x n, the mean of SLIM's two
               ///< weights per triangle); about 8x cheaper to factor, and measured on the shared
-              ///< meshes no worse in energy per second (BENCHMARKS.md)
+              ///< meshes with lower mean area and angle discrepancy at the same iteration cap
+              ///< (BENCHMARKS.md, "The isotropic proxy")
   full        ///< SLIM's 2n x 2n proxy with the anisotropic weight matrix W_T of each triangle
 };
 

@@ -107,6 +107,18 @@ struct SlimStats {
   double energy_start = 0.0;  ///< energy of the scaled starts, summed over optimized charts
   double energy_end = 0.0;    ///< the same at the end
   double area = 0.0;          ///< 3D area of the optimized charts
+
+  SlimStats& operator+=(const SlimStats& o) {
+    iterations += o.iterations;
+    halvings += o.halvings;
+    factorizations += o.factorizations;
+    skipped += o.skipped;
+    guarded += o.guarded;
+    energy_start += o.energy_start;
+    energy_end += o.energy_end;
+    area += o.area;
+    return *this;
+  }
 };
 
 /// Symmetric Dirichlet minimization (SLIM) from the bijective start in uv (scaled to the chart's

@@ -531,17 +531,8 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   double chart_seconds = 0.0, optimize_seconds = 0.0;
   for (ChartOutcome& out : outcomes) {
     if (out.error) std::rethrow_exception(out.error);
-    const std::size_t charts = result.charts;
-    accumulate(result, out.counts);
-    result.charts = charts;
-    slim_stats.iterations += out.slim.iterations;
-    slim_stats.halvings += out.slim.halvings;
-    slim_stats.factorizations += out.slim.factorizations;
-    slim_stats.guarded += out.slim.guarded;
-    slim_stats.skipped += out.slim.skipped;
-    slim_stats.energy_start += out.slim.energy_start;
-    slim_stats.energy_end += out.slim.energy_end;
-    slim_stats.area += out.slim.area;
+    accumulate(result, out.counts);  // out.counts.charts is 0: result.charts stays
+    slim_stats += out.slim;
     chart_seconds += out.seconds;
     optimize_seconds += out.optimize_seconds;
   }

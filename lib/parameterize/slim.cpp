@@ -95,6 +95,29 @@ void slim_weights(const Eigen::Matrix2d& j, double& w1, double& w2) {
   w2 = (1.0 + s2) * (1.0 + s2 * s2) / (s2 * s2 * s2);
 }
 
+/// The value position of the stored entry (row, col) of a compressed column-major matrix.
+int value_position(const SparseMatrix& m, int row, int col) {
+  const int* outer = m.outerIndexPtr();
+  const int* inner = m.innerIndexPtr();
+  return static_cast<int>(std::lower_bound(inner + outer[col], inner + outer[col + 1], row) -
+                          inner);
+}
+
+/// The value position of every diagonal entry of m.
+void diagonal_positions(const SparseMatrix& m, std::vector<int>& pos) {
+  pos.resize(static_cast<std::size_t>(m.rows()));
+  for (int i = 0; i < static_cast<int>(m.rows()); ++i) pos[i] = value_position(m, i, i);
+}
+
+/// The proximal term: kSlimProximal times the mean diagonal entry, added to every diagonal entry.
+void add_proximal(SparseMatrix& m, const std::vector<int>& diagonal_pos) {
+  double* value = m.valuePtr();
+  double trace = 0.0;
+  for (int pos : diagonal_pos) trace += value[pos];
+  const double mu = kSlimProximal * trace / static_cast<double>(diagonal_pos.size());
+  for (int pos : diagonal_pos) value[pos] += mu;
+}
+
 /// The energy, its gradient and SLIM's proxy on one chart. Points and gradients are 2n-vectors
 /// (u_i, v_i interleaved), the layout of the proxy's unknowns.
 class Problem {
@@ -212,12 +235,7 @@ class Problem {
     s_.system.resize(2 * n_, 2 * n_);
     s_.system.setFromTriplets(s_.pattern.begin(), s_.pattern.end());
     s_.system.makeCompressed();
-    const int* outer = s_.system.outerIndexPtr();
-    const int* inner = s_.system.innerIndexPtr();
-    auto position = [&](int row, int col) {  // of a stored entry
-      return static_cast<int>(std::lower_bound(inner + outer[col], inner + outer[col + 1], row) -
-                              inner);
-    };
+    auto position = [&](int row, int col) { return value_position(s_.system, row, col); };
     s_.tri_pos.resize(nf_);
     for (std::size_t f = 0; f < nf_; ++f) {
       const auto& t = c_.triangles[f];
@@ -229,8 +247,7 @@ class Problem {
           s_.tri_pos[f][2 * (3 * k + l) + 1] = position(p == q ? 2 * p + 1 : 2 * p, 2 * q + 1);
         }
     }
-    s_.diagonal_pos.resize(2 * static_cast<std::size_t>(n_));
-    for (int i = 0; i < 2 * n_; ++i) s_.diagonal_pos[i] = position(i, i);
+    diagonal_positions(s_.system, s_.diagonal_pos);
   }
 
   /// Fills the proxy's values at x: 2 sum_T A_T W_T^2 (x) grad^T grad, plus the proximal term.
@@ -268,10 +285,7 @@ class Problem {
           }
         }
     }
-    double trace = 0.0;
-    for (int i = 0; i < 2 * n_; ++i) trace += value[s_.diagonal_pos[i]];
-    const double mu = kSlimProximal * trace / (2.0 * n_);
-    for (int i = 0; i < 2 * n_; ++i) value[s_.diagonal_pos[i]] += mu;
+    add_proximal(s_.system, s_.diagonal_pos);
   }
 
   /// The isotropic proxy's pattern (n x n, lower triangle): the chart's vertex adjacency, and
@@ -285,21 +299,15 @@ class Problem {
     s_.isotropic.resize(n_, n_);
     s_.isotropic.setFromTriplets(s_.pattern.begin(), s_.pattern.end());
     s_.isotropic.makeCompressed();
-    const int* outer = s_.isotropic.outerIndexPtr();
-    const int* inner = s_.isotropic.innerIndexPtr();
-    auto position = [&](int row, int col) {  // of a stored entry
-      return static_cast<int>(std::lower_bound(inner + outer[col], inner + outer[col + 1], row) -
-                              inner);
-    };
     s_.isotropic_pos.resize(nf_);
     for (std::size_t f = 0; f < nf_; ++f) {
       const auto& t = c_.triangles[f];
       for (int k = 0; k < 3; ++k)
         for (int l = 0; l < 3; ++l)
-          s_.isotropic_pos[f][3 * k + l] = t[k] >= t[l] ? position(t[k], t[l]) : -1;
+          s_.isotropic_pos[f][3 * k + l] =
+              t[k] >= t[l] ? value_position(s_.isotropic, t[k], t[l]) : -1;
     }
-    s_.diagonal_pos.resize(static_cast<std::size_t>(n_));
-    for (int i = 0; i < n_; ++i) s_.diagonal_pos[i] = position(i, i);
+    diagonal_positions(s_.isotropic, s_.diagonal_pos);
   }
 
   /// The isotropic proxy's values at x: the weighted Laplacian sum_T A_T (w1 + w2) grad^T grad,
@@ -323,10 +331,7 @@ class Problem {
           if (pos >= 0) value[pos] += m * (gx[k] * gx[l] + gy[k] * gy[l]);
         }
     }
-    double trace = 0.0;
-    for (int i = 0; i < n_; ++i) trace += value[s_.diagonal_pos[i]];
-    const double mu = kSlimProximal * trace / n_;
-    for (int i = 0; i < n_; ++i) value[s_.diagonal_pos[i]] += mu;
+    add_proximal(s_.isotropic, s_.diagonal_pos);
   }
 
  private:
