@@ -59,6 +59,7 @@ add_library(diskify STATIC
   lib/parameterize/lscm.cpp
   lib/parameterize/arap.cpp
   lib/parameterize/slim.cpp
+  lib/parameterize/amg.cpp
   lib/parameterize/sparse_lu.cpp
   lib/pack.cpp
   lib/segment.cpp

@@ -151,6 +151,9 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
         optimize += p.optimize_seconds;
         result.parameterization.slim_iterations += p.slim_iterations;
         result.parameterization.slim_factorizations += p.slim_factorizations;
+        result.parameterization.slim_amg_charts += p.slim_amg_charts;
+        result.parameterization.slim_cg_iterations += p.slim_cg_iterations;
+        result.parameterization.slim_amg_fallbacks += p.slim_amg_fallbacks;
         result.parameterization.fallbacks += p.fallbacks;
         if (result.cones.branches > 0) count_uv_triangles(mesh, result.parameterization);
       }
@@ -166,6 +169,9 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
         result.parameterization.slim_guarded += redo.slim_guarded;
         result.parameterization.slim_iterations += redo.slim_iterations;
         result.parameterization.slim_factorizations += redo.slim_factorizations;
+        result.parameterization.slim_amg_charts += redo.slim_amg_charts;
+        result.parameterization.slim_cg_iterations += redo.slim_cg_iterations;
+        result.parameterization.slim_amg_fallbacks += redo.slim_amg_fallbacks;
         count_uv_triangles(mesh, result.parameterization);  // the final UVs' counts
       }
     }

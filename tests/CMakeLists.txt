@@ -22,12 +22,14 @@ add_executable(diskify_tests
   test_atlas.cpp
   test_cone_cuts.cpp
   test_slim.cpp
+  test_amg.cpp
   test_zero_area.cpp
   test_threads.cpp
   test_fuzz_regressions.cpp
 )
 target_link_libraries(diskify_tests PRIVATE diskify::diskify diskify_tools_common doctest::doctest TinyGLTF::TinyGLTF ${DISKIFY_STB_LIBRARY})
-target_include_directories(diskify_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz)
+target_include_directories(diskify_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz
+  ${PROJECT_SOURCE_DIR}/lib)  # white-box tests of private solvers (test_amg.cpp)
 diskify_set_warnings(diskify_tests)
 target_compile_definitions(diskify_tests PRIVATE
   DISKIFY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -220,34 +220,38 @@ TEST_CASE("slim atlas: the same seed gives the same UVs, bit for bit") {
 TEST_CASE("threads: the atlas is the same, bit for bit, for 1, 2 and 8 threads") {
   const diskify::Soup soup = fixtures::double_torus();
   for (diskify::Pipeline pipeline : {diskify::Pipeline::segment, diskify::Pipeline::cut})
-    for (diskify::ParamMethod method : {diskify::ParamMethod::slim, diskify::ParamMethod::tutte}) {
-      CAPTURE(std::string(diskify::to_string(pipeline)));
-      CAPTURE(std::string(diskify::to_string(method)));
-      diskify::AtlasOptions options;
-      options.pipeline = pipeline;
-      options.parameterize = slim();
-      options.parameterize.method = method;
-      options.split.max_distortion = method == diskify::ParamMethod::slim ? 0.25 : 1e300;
-      options.cut.segment.samples = 12;  // several charts to share out
-      options.parameterize.threads = 1;
-      diskify::AtlasResult one;
-      diskify::make_atlas(soup, options, one);
-      auto u1 = diskify::halfedge_uv(one.repaired.mesh);
-      for (int threads : {2, 8}) {
-        CAPTURE(threads);
-        options.parameterize.threads = threads;
-        diskify::AtlasResult more;
-        diskify::make_atlas(soup, options, more);
-        REQUIRE(more.repaired.mesh.n_halfedges() == one.repaired.mesh.n_halfedges());
-        auto un = diskify::halfedge_uv(more.repaired.mesh);
-        std::size_t differ = 0;
-        for (auto h : one.repaired.mesh.halfedges())
-          if (!one.repaired.mesh.is_boundary(h)) differ += u1[h] == un[h] ? 0 : 1;
-        CHECK(differ == 0);
-        CHECK(more.parameterization.charts == one.parameterization.charts);
-        CHECK(more.parameterization.slim_iterations == one.parameterization.slim_iterations);
-        CHECK(more.parameterization.slim_energy_end == one.parameterization.slim_energy_end);
+    for (diskify::ParamMethod method : {diskify::ParamMethod::slim, diskify::ParamMethod::tutte})
+      for (diskify::SlimSolver solver : {diskify::SlimSolver::direct, diskify::SlimSolver::amg}) {
+        if (method != diskify::ParamMethod::slim && solver != diskify::SlimSolver::direct) continue;
+        CAPTURE(std::string(diskify::to_string(pipeline)));
+        CAPTURE(std::string(diskify::to_string(method)));
+        CAPTURE(std::string(diskify::to_string(solver)));
+        diskify::AtlasOptions options;
+        options.pipeline = pipeline;
+        options.parameterize = slim();
+        options.parameterize.method = method;
+        options.parameterize.slim_solver = solver;
+        options.split.max_distortion = method == diskify::ParamMethod::slim ? 0.25 : 1e300;
+        options.cut.segment.samples = 12;  // several charts to share out
+        options.parameterize.threads = 1;
+        diskify::AtlasResult one;
+        diskify::make_atlas(soup, options, one);
+        auto u1 = diskify::halfedge_uv(one.repaired.mesh);
+        for (int threads : {2, 8}) {
+          CAPTURE(threads);
+          options.parameterize.threads = threads;
+          diskify::AtlasResult more;
+          diskify::make_atlas(soup, options, more);
+          REQUIRE(more.repaired.mesh.n_halfedges() == one.repaired.mesh.n_halfedges());
+          auto un = diskify::halfedge_uv(more.repaired.mesh);
+          std::size_t differ = 0;
+          for (auto h : one.repaired.mesh.halfedges())
+            if (!one.repaired.mesh.is_boundary(h)) differ += u1[h] == un[h] ? 0 : 1;
+          CHECK(differ == 0);
+          CHECK(more.parameterization.charts == one.parameterization.charts);
+          CHECK(more.parameterization.slim_iterations == one.parameterization.slim_iterations);
+          CHECK(more.parameterization.slim_energy_end == one.parameterization.slim_energy_end);
+        }
+        if (pipeline == diskify::Pipeline::segment) CHECK(one.parameterization.charts > 2);
       }
-      if (pipeline == diskify::Pipeline::segment) CHECK(one.parameterization.charts > 2);
-    }
 }

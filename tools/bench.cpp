@@ -106,6 +106,9 @@ int main(int argc, char** argv) {
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
   int threads = diskify::ParameterizeOptions{}.threads;
   std::string slim_proxy = diskify::to_string(diskify::ParameterizeOptions{}.slim_proxy);
+  std::string slim_solver = diskify::to_string(diskify::ParameterizeOptions{}.slim_solver);
+  double slim_cg_tolerance = diskify::ParameterizeOptions{}.slim_cg_tolerance;
+  int slim_amg_from = diskify::ParameterizeOptions{}.slim_amg_min_vertices;
   std::uint64_t seed = 0;
   app.add_option("INPUTS", inputs, "mesh files and/or folders (every .obj .off .ply .stl inside)")
       ->required();
@@ -171,6 +174,17 @@ int main(int argc, char** argv) {
   app.add_option("--slim-proxy", slim_proxy, "slim: isotropic or full (SLIM's 2n x 2n proxy)")
       ->check(CLI::IsMember({"isotropic", "full"}))
       ->capture_default_str();
+  app.add_option("--slim-solver", slim_solver, "slim: auto, direct or amg")
+      ->check(CLI::IsMember({"auto", "direct", "amg"}))
+      ->capture_default_str();
+  app.add_option("--slim-cg-tolerance", slim_cg_tolerance,
+                 "slim with amg: relative residual of the conjugate gradients")
+      ->check(CLI::Range(1e-14, 0.5))
+      ->capture_default_str();
+  app.add_option("--slim-amg-from", slim_amg_from,
+                 "slim with --slim-solver auto: charts of at least this many vertices use amg")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--threads", threads,
                  "threads that unwrap charts at once (0 = the machine's cores)")
       ->check(CLI::Range(0, 4096))
@@ -214,6 +228,9 @@ int main(int argc, char** argv) {
     base_atlas.parameterize.slim_tolerance = slim_tolerance;
     base_atlas.parameterize.threads = threads;
     base_atlas.parameterize.slim_proxy = diskify::parse_slim_proxy(slim_proxy);
+    base_atlas.parameterize.slim_solver = diskify::parse_slim_solver(slim_solver);
+    base_atlas.parameterize.slim_cg_tolerance = slim_cg_tolerance;
+    base_atlas.parameterize.slim_amg_min_vertices = slim_amg_from;
     base_atlas.split.max_distortion =
         tools::parse_max_distortion(max_distortion, base_atlas.parameterize.method);
     base_atlas.split.warm_start = warm_start;

@@ -100,6 +100,19 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
                  "several times slower)")
       ->check(CLI::IsMember({"isotropic", "full"}))
       ->capture_default_str();
+  app.add_option("--slim-solver", a.slim_solver,
+                 "slim: how the isotropic proxy is solved: auto (amg for charts of " +
+                     std::to_string(diskify::ParameterizeOptions{}.slim_amg_min_vertices) +
+                     " vertices or more, direct below), direct (a sparse factorization per "
+                     "iteration) or amg (conjugate gradients preconditioned by algebraic "
+                     "multigrid, near-linear in the chart's size)")
+      ->check(CLI::IsMember({"auto", "direct", "amg"}))
+      ->capture_default_str();
+  app.add_option("--slim-cg-tolerance", a.slim_cg_tolerance,
+                 "slim with amg: conjugate gradients stop at this residual relative to the "
+                 "right-hand side")
+      ->check(CLI::Range(1e-14, 0.5))
+      ->capture_default_str();
   app.add_option("--threads", a.threads,
                  "threads that unwrap charts at once (0 = the machine's cores); the output is "
                  "byte-identical for every count")
@@ -231,6 +244,8 @@ AtlasOptions atlas_options(const CommonArgs& a) {
   o.parameterize.method = diskify::parse_param_method(a.param);
   o.parameterize.slim_iterations = a.slim_iterations;
   o.parameterize.slim_proxy = diskify::parse_slim_proxy(a.slim_proxy);
+  o.parameterize.slim_solver = diskify::parse_slim_solver(a.slim_solver);
+  o.parameterize.slim_cg_tolerance = a.slim_cg_tolerance;
   o.parameterize.slim_tolerance = a.slim_tolerance;
   o.parameterize.threads = a.threads;
   o.split.max_distortion = parse_max_distortion(a.max_distortion, o.parameterize.method);
@@ -428,7 +443,9 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
     j["parameterization"]["slim"] = {
         {"iterations", p.slim_iterations},         {"halvings", p.slim_halvings},
         {"factorizations", p.slim_factorizations}, {"skipped", p.slim_skipped},
-        {"energy_start", p.slim_energy_start},     {"energy_end", p.slim_energy_end}};
+        {"energy_start", p.slim_energy_start},     {"energy_end", p.slim_energy_end},
+        {"amg_charts", p.slim_amg_charts},         {"cg_iterations", p.slim_cg_iterations},
+        {"amg_fallbacks", p.slim_amg_fallbacks}};
   const auto& sp = run.split;
   auto finite = [](double x) -> nlohmann::json {
     if (std::isinf(x)) return "inf";

@@ -90,6 +90,8 @@ struct CommonArgs {
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
   int threads = diskify::ParameterizeOptions{}.threads;  ///< --threads: 0 = the machine's cores
   std::string slim_proxy = diskify::to_string(diskify::ParameterizeOptions{}.slim_proxy);
+  std::string slim_solver = diskify::to_string(diskify::ParameterizeOptions{}.slim_solver);
+  double slim_cg_tolerance = diskify::ParameterizeOptions{}.slim_cg_tolerance;
 };
 
 /// Declares the shared options on `app`; `default_output` describes the -o default.

@@ -59,6 +59,19 @@ const char* to_string(SlimProxy proxy);
 /// Inverse of to_string(SlimProxy); throws diskify::Error(invalid_option) naming the value.
 SlimProxy parse_slim_proxy(const std::string& name);
 
+/// How slim solves its isotropic proxy (the full proxy is always factored).
+enum class SlimSolver {
+  automatic,  ///< the default: amg for charts of at least slim_amg_min_vertices vertices, else
+              ///< direct
+  direct,     ///< a sparse LDL^T factorization per iteration (Eigen's SimplicialLDLT)
+  amg         ///< conjugate gradients preconditioned by smoothed-aggregation multigrid
+};
+
+/// "auto", "direct", "amg".
+const char* to_string(SlimSolver solver);
+/// Inverse of to_string(SlimSolver); throws diskify::Error(invalid_option) naming the value.
+SlimSolver parse_slim_solver(const std::string& name);
+
 struct ParameterizeOptions {
   ParamMethod method = ParamMethod::tutte;          ///< per-chart method
   BoundaryShape boundary = BoundaryShape::rounded;  ///< fixed boundary of tutte, mvc, harmonic
@@ -72,7 +85,13 @@ struct ParameterizeOptions {
                                   ///< this fraction of it (>= 0)
   int slim_refresh = 1;           ///< slim: refactor SLIM's proxy every this many iterations (>= 1)
   int slim_memory = 0;            ///< slim: L-BFGS pairs that correct a stale proxy (>= 0)
-  SlimProxy slim_proxy = SlimProxy::isotropic;  ///< slim: the quadratic proxy
+  SlimProxy slim_proxy = SlimProxy::isotropic;     ///< slim: the quadratic proxy
+  SlimSolver slim_solver = SlimSolver::automatic;  ///< slim: how the isotropic proxy is solved
+  /// slim with amg: conjugate gradients stop at this residual relative to the right-hand side.
+  double slim_cg_tolerance = 1e-4;
+  /// slim with SlimSolver::automatic: charts of at least this many vertices use amg, for the
+  /// proxy and for the mean-value start (>= 0).
+  int slim_amg_min_vertices = 20000;
   /// slim: reject every line-search step that would make the chart's boundary fold at a vertex
   /// or cross itself, so the map stays a bijection (its start is one). Costs distortion where
   /// the unguarded optimum overlaps; split_charts and the cut pipeline use it only for charts
@@ -106,6 +125,9 @@ struct ParameterizeResult {
   std::size_t slim_iterations = 0;      ///< SLIM iterations run, over all charts
   std::size_t slim_halvings = 0;        ///< SLIM line-search halvings, over all charts
   std::size_t slim_factorizations = 0;  ///< SLIM proxy factorizations, over all charts
+  std::size_t slim_amg_charts = 0;      ///< SLIM charts whose proxy was solved by amg
+  std::size_t slim_cg_iterations = 0;   ///< conjugate-gradient iterations of those solves
+  std::size_t slim_amg_fallbacks = 0;   ///< amg charts finished with the direct factorization
   std::size_t slim_guarded = 0;         ///< SLIM charts optimized again with overlap-free steps
   std::size_t slim_skipped = 0;  ///< charts whose start had a non-positive triangle (not optimized)
   /// SLIM: symmetric Dirichlet energy per unit 3D area (>= 4, 4 = isometric), area-weighted mean

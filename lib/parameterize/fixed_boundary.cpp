@@ -17,8 +17,50 @@ namespace diskify::param {
 /// two edges (Floater 2003, eq. 5.1), cotangent cot(c) / 2 for the edge opposite corner c.
 /// Symmetric systems use sparse Cholesky (LDLT), mean value SymmetricPatternLU. Returns false (with
 /// a reason) if a factorization or solve fails or gives non-finite values.
+namespace {
+
+/// The mean-value start's relative residual when solved iteratively: the map's smallest
+/// triangles (a protrusion squeezed towards the fixed boundary) need an accurate solve.
+constexpr double kStartTolerance = 1e-10;
+constexpr int kStartMaxIterations = 300;
+
+/// The mean-value system by BiCGSTAB preconditioned with multigrid on its symmetric part. False
+/// if it does not converge or a triangle of the result is not positive (the caller factors).
+bool solve_mean_value_iteratively(const Chart& c, Workspace& ws, std::vector<Vec2>& uv) {
+  const int nb = c.nb, ni = c.n() - nb;
+  // The preconditioner's matrix: the Laplacian of the symmetrized weights (w_ij + w_ji) / 2,
+  // with the boundary couplings of each row kept, so it is diagonally dominant and SPD (the
+  // symmetric part of the mean-value matrix itself need not be).
+  ws.transposed = ws.matrix.transpose();
+  ws.lower = (0.5 * (ws.matrix + ws.transposed)).triangularView<Eigen::Lower>();
+  {
+    Eigen::VectorXd shift = Eigen::VectorXd::Zero(ni);
+    for (int j = 0; j < ni; ++j)
+      for (SparseMatrix::InnerIterator e(ws.matrix, j); e; ++e)
+        if (e.row() != j) {  // A(row, j): off the row sum of `row`, off the column sum of j
+          shift[e.row()] += 0.5 * e.value();
+          shift[j] -= 0.5 * e.value();
+        }
+    for (int j = 0; j < ni; ++j) ws.lower.coeffRef(j, j) += shift[j];
+  }
+  if (!ws.amg.setup(ws.lower)) return false;
+  ws.block_rhs = ws.rhs;
+  const int it = ws.amg.solve_nonsymmetric(ws.transposed, ws.block_rhs, ws.block_solution,
+                                           kStartTolerance, kStartMaxIterations);
+  if (it > kStartMaxIterations || !ws.block_solution.allFinite()) return false;
+  std::vector<Vec2> q(uv.begin(), uv.begin() + nb);
+  q.resize(static_cast<std::size_t>(c.n()));
+  for (int i = 0; i < ni; ++i) q[nb + i] = Vec2(ws.block_solution(i, 0), ws.block_solution(i, 1));
+  for (const auto& t : c.triangles)
+    if (!(signed_area(q[t[0]], q[t[1]], q[t[2]]) > 0.0)) return false;
+  std::copy(q.begin() + nb, q.end(), uv.begin() + nb);
+  return true;
+}
+
+}  // namespace
+
 bool solve_fixed_boundary(const Chart& c, Weights weights, Workspace& ws, std::vector<Vec2>& uv,
-                          std::string& why) {
+                          std::string& why, int amg_min_unknowns) {
   const int nb = c.nb, ni = c.n() - nb;
   if (ni == 0) return true;
   ws.triplets.clear();
@@ -78,6 +120,9 @@ bool solve_fixed_boundary(const Chart& c, Weights weights, Workspace& ws, std::v
   ws.matrix.resize(ni, ni);
   ws.matrix.setFromTriplets(ws.triplets.begin(), ws.triplets.end());
   const std::string size = std::to_string(ni) + "x" + std::to_string(ni);
+  if (weights == Weights::mean_value && ni >= amg_min_unknowns &&
+      solve_mean_value_iteratively(c, ws, uv))
+    return true;
   if (weights == Weights::mean_value) {
     if (!ws.lu.compute(ws.matrix)) {
       why = "sparse LU factorization of the " + size + " mean-value system failed";

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "amg.hpp"
 #include "chart.hpp"
 #include "diskify/parameterize.hpp"
 #include "sparse_lu.hpp"
@@ -35,6 +36,7 @@ struct SlimWorkspace {
   Eigen::VectorXd x, g, d, trial;                 ///< point, gradient, direction, trial point
   std::vector<Eigen::VectorXd> history_s, history_y;  ///< L-BFGS pairs (ring buffer)
   std::vector<double> history_rho;
+  AmgSolver::Block block_out;  ///< amg's solution, (u, v) per row
 };
 
 /// Buffers and solvers reused from chart to chart.
@@ -47,6 +49,9 @@ struct Workspace {
   std::vector<int> var;
   Eigen::SimplicialLDLT<SparseMatrix> ldlt;
   SymmetricPatternLU lu;
+  AmgSolver amg;  ///< large charts: slim's proxy and the mean-value start (amg.hpp)
+  SparseMatrix transposed, lower;
+  AmgSolver::Block block_rhs, block_solution;
   // ARAP
   std::vector<std::array<Vec2, 3>> frames;
   std::vector<std::array<double, 3>> half_cot;  // weight of the edge opposite each corner
@@ -74,10 +79,15 @@ void place_boundary(const Chart& c, BoundaryShape shape, Workspace& ws, std::vec
 
 enum class Weights { uniform, mean_value, cotangent };
 
+/// solve_fixed_boundary's amg_min_unknowns that never uses amg.
+inline constexpr int kNoAmg = 0x7fffffff;
+
 /// Interior vertices solve sum_j w_ij (u_i - u_j) = 0 with uv[0..nb) fixed. Returns false (with
-/// a reason) if a factorization or solve fails or gives non-finite values.
+/// a reason) if a factorization or solve fails or gives non-finite values. Mean-value systems of
+/// at least `amg_min_unknowns` interior vertices are solved iteratively (amg.hpp) to a residual
+/// of kStartTolerance, and directly if that fails or leaves a triangle that is not positive.
 bool solve_fixed_boundary(const Chart& c, Weights weights, Workspace& ws, std::vector<Vec2>& uv,
-                          std::string& why);
+                          std::string& why, int amg_min_unknowns = kNoAmg);
 
 /// Tutte's embedding on `shape`; the last resort of every method, so a failure throws
 /// Error(solver).
@@ -102,11 +112,14 @@ bool run_arap(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
 
 struct SlimStats {
   std::size_t iterations = 0, halvings = 0, factorizations = 0;
-  std::size_t skipped = 0;    ///< charts whose start had a non-positive triangle (kept as is)
-  std::size_t guarded = 0;    ///< charts optimized again with overlap-free steps
-  double energy_start = 0.0;  ///< energy of the scaled starts, summed over optimized charts
-  double energy_end = 0.0;    ///< the same at the end
-  double area = 0.0;          ///< 3D area of the optimized charts
+  std::size_t skipped = 0;        ///< charts whose start had a non-positive triangle (kept as is)
+  std::size_t guarded = 0;        ///< charts optimized again with overlap-free steps
+  std::size_t amg_charts = 0;     ///< charts whose proxy amg solved
+  std::size_t cg_iterations = 0;  ///< their conjugate-gradient iterations
+  std::size_t amg_fallbacks = 0;  ///< amg charts finished by the direct factorization
+  double energy_start = 0.0;      ///< energy of the scaled starts, summed over optimized charts
+  double energy_end = 0.0;        ///< the same at the end
+  double area = 0.0;              ///< 3D area of the optimized charts
 
   SlimStats& operator+=(const SlimStats& o) {
     iterations += o.iterations;
@@ -114,6 +127,9 @@ struct SlimStats {
     factorizations += o.factorizations;
     skipped += o.skipped;
     guarded += o.guarded;
+    amg_charts += o.amg_charts;
+    cg_iterations += o.cg_iterations;
+    amg_fallbacks += o.amg_fallbacks;
     energy_start += o.energy_start;
     energy_end += o.energy_end;
     area += o.area;

@@ -109,6 +109,25 @@ SlimProxy parse_slim_proxy(const std::string& name) {
               "unknown slim proxy '" + name + "' (expected isotropic or full)");
 }
 
+const char* to_string(SlimSolver solver) {
+  switch (solver) {
+    case SlimSolver::automatic:
+      return "auto";
+    case SlimSolver::direct:
+      return "direct";
+    case SlimSolver::amg:
+      return "amg";
+  }
+  return "unknown";
+}
+
+SlimSolver parse_slim_solver(const std::string& name) {
+  for (SlimSolver v : {SlimSolver::automatic, SlimSolver::direct, SlimSolver::amg})
+    if (name == to_string(v)) return v;
+  throw Error(ErrorCode::invalid_option,
+              "unknown slim solver '" + name + "' (expected auto, direct or amg)");
+}
+
 // ------------------------------------------------------------------------------------------------
 // Driver
 
@@ -183,6 +202,17 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
     throw Error(
         ErrorCode::invalid_option,
         "unknown slim proxy (value " + std::to_string(static_cast<int>(options.slim_proxy)) + ")");
+  if (options.slim_solver != SlimSolver::automatic && options.slim_solver != SlimSolver::direct &&
+      options.slim_solver != SlimSolver::amg)
+    throw Error(ErrorCode::invalid_option,
+                "unknown slim solver (value " +
+                    std::to_string(static_cast<int>(options.slim_solver)) + ")");
+  if (!(options.slim_cg_tolerance > 0.0 && options.slim_cg_tolerance < 1.0))
+    throw Error(ErrorCode::invalid_option, "slim_cg_tolerance must be in (0, 1) (got " +
+                                               std::to_string(options.slim_cg_tolerance) + ")");
+  if (options.slim_amg_min_vertices < 0)
+    throw Error(ErrorCode::invalid_option, "slim_amg_min_vertices must be >= 0 (got " +
+                                               std::to_string(options.slim_amg_min_vertices) + ")");
   if (options.threads < 0)
     throw Error(ErrorCode::invalid_option,
                 "threads must be >= 0 (got " + std::to_string(options.threads) + ")");
@@ -438,7 +468,11 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
         }
         if (!warm) {
           place_boundary(chart, start, ws, local_uv);
-          if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why))
+          const int amg_min = options.slim_solver == SlimSolver::amg ? 0
+                              : options.slim_solver == SlimSolver::direct
+                                  ? param::kNoAmg
+                                  : options.slim_amg_min_vertices;
+          if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why, amg_min))
             param::tutte(chart, start, ws, local_uv);
         }
         const auto begin = std::chrono::steady_clock::now();
@@ -544,6 +578,9 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   result.slim_halvings = slim_stats.halvings;
   result.slim_factorizations = slim_stats.factorizations;
   result.slim_guarded = slim_stats.guarded;
+  result.slim_amg_charts = slim_stats.amg_charts;
+  result.slim_cg_iterations = slim_stats.cg_iterations;
+  result.slim_amg_fallbacks = slim_stats.amg_fallbacks;
   result.slim_skipped = slim_stats.skipped;
   if (slim_stats.area > 0.0) {
     result.slim_energy_start = slim_stats.energy_start / slim_stats.area;
@@ -600,6 +637,9 @@ void accumulate(ParameterizeResult& total, const ParameterizeResult& r) {
   total.slim_halvings += r.slim_halvings;
   total.slim_factorizations += r.slim_factorizations;
   total.slim_guarded += r.slim_guarded;
+  total.slim_amg_charts += r.slim_amg_charts;
+  total.slim_cg_iterations += r.slim_cg_iterations;
+  total.slim_amg_fallbacks += r.slim_amg_fallbacks;
   total.slim_skipped += r.slim_skipped;
   total.optimize_seconds += r.optimize_seconds;
 }

@@ -62,6 +62,8 @@ constexpr int kSlimMaxHalvings = 30;
 constexpr double kSlimProximal = 1e-8;
 /// Armijo constant of the line search.
 constexpr double kArmijo = 1e-4;
+/// Conjugate-gradient iterations of one amg solve before the chart falls back to factoring.
+constexpr int kSlimCgMaxIterations = 200;
 /// A boundary vertex whose UV angles sum past 2 pi minus this folds the boundary.
 constexpr double kFoldSlack = 1e-9;
 
@@ -431,19 +433,62 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
     problem.build_isotropic_pattern();
   else
     problem.build_pattern();
+  // Large charts solve the isotropic proxy by multigrid-preconditioned CG (amg.hpp): a
+  // factorization's cost grows like n^1.5, a multigrid solve's like n. A solve that does not
+  // converge hands the chart to the factorization for good.
+  bool use_amg =
+      iso && (options.slim_solver == SlimSolver::amg ||
+              (options.slim_solver == SlimSolver::automatic && n >= options.slim_amg_min_vertices));
+  if (use_amg) ++stats.amg_charts;
+  bool amg_ready = false;
+  bool analyzed = false;
+  // Factors (or, with amg, sets up) the proxy assembled at the current point. False on failure.
+  auto prepare = [&]() {
+    const SparseMatrix& sys = iso ? s.isotropic : s.system;
+    if (use_amg) {
+      if (amg_ready ? ws.amg.update(sys) : ws.amg.setup(sys)) {
+        amg_ready = true;
+        return true;
+      }
+      use_amg = false;  // the coarsest level did not factor: the whole system will say why
+      ++stats.amg_fallbacks;
+    }
+    if (!analyzed) {
+      s.ldlt.analyzePattern(sys);
+      analyzed = true;
+    }
+    s.ldlt.factorize(sys);
+    ++stats.factorizations;
+    return s.ldlt.info() == Eigen::Success;
+  };
   // K^-1 v: the isotropic proxy is blockdiag(L, L) in (u, v) order, so u and v are solved apart.
+  // False if the factorization that replaces a failed amg solve fails.
   auto apply_inverse = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
     if (!iso) {
       out = s.ldlt.solve(in);
-      return;
+      return true;
     }
     out.resize(2 * n);
+    if (use_amg) {
+      s.block_out.resize(n, 2);
+      const int it = ws.amg.solve(Eigen::Map<const AmgSolver::Block>(in.data(), n, 2), s.block_out,
+                                  options.slim_cg_tolerance, kSlimCgMaxIterations);
+      stats.cg_iterations += static_cast<std::size_t>(std::min(it, kSlimCgMaxIterations));
+      if (it <= kSlimCgMaxIterations) {
+        Eigen::Map<AmgSolver::Block>(out.data(), n, 2) = s.block_out;
+        return true;
+      }
+      use_amg = false;
+      ++stats.amg_fallbacks;
+      if (!prepare()) return false;
+    }
     s.half_in.resize(n);
     for (int k = 0; k < 2; ++k) {
       for (int i = 0; i < n; ++i) s.half_in[i] = in[2 * i + k];
       s.half_out = s.ldlt.solve(s.half_in);
       for (int i = 0; i < n; ++i) out[2 * i + k] = s.half_out[i];
     }
+    return true;
   };
   Eigen::VectorXd& g = s.g;
   Eigen::VectorXd& trial = s.trial;
@@ -453,7 +498,6 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
   s.history_y.resize(s.history_s.size());
   s.history_rho.assign(s.history_s.size(), 0.0);
   std::vector<double> alpha(s.history_s.size());
-  bool analyzed = false;
   // Minimizes from x (energy e); with `guarded`, every accepted point keeps the boundary simple.
   // Returns false if a factorization fails.
   auto minimize = [&](bool guarded) {
@@ -465,14 +509,7 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
           problem.assemble_isotropic_proxy(x);
         else
           problem.assemble_proxy(x);
-        const SparseMatrix& sys = iso ? s.isotropic : s.system;
-        if (!analyzed) {
-          s.ldlt.analyzePattern(sys);
-          analyzed = true;
-        }
-        s.ldlt.factorize(sys);
-        if (s.ldlt.info() != Eigen::Success) return false;
-        ++stats.factorizations;
+        if (!prepare()) return false;
       }
       // L-BFGS two-loop recursion with the factored proxy as the initial inverse Hessian.
       d = g;
@@ -482,7 +519,7 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
         alpha[slot] = s.history_rho[slot] * s.history_s[slot].dot(d);
         d -= alpha[slot] * s.history_y[slot];
       }
-      apply_inverse(d, s.solved);
+      if (!apply_inverse(d, s.solved)) return false;
       d.swap(s.solved);
       for (int i = stored - 1; i >= 0; --i) {
         const int slot = (newest - i + m) % m;
@@ -493,7 +530,7 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
       double slope = d.dot(g);
       if (!(slope < 0.0) || !d.allFinite()) {  // not a descent direction: drop the history
         stored = 0;
-        apply_inverse(g, d);
+        if (!apply_inverse(g, d)) return false;
         d = -d;
         slope = d.dot(g);
         if (!(slope < 0.0) || !d.allFinite()) break;
