@@ -127,7 +127,9 @@ void gather(const Matrix& m, const Block& in, Block& out) {
   }
 }
 
-/// Gauss-Seidel sweep on a x = b, both columns (a full symmetric, so column i is row i).
+/// Gauss-Seidel sweep on a x = b, both columns (a full symmetric, so column i is row i), in the
+/// residual form x_i += (b_i - (a x)_i) / a_ii: the row's sum includes the diagonal, so the loop
+/// has no branch.
 void gauss_seidel(const Matrix& a, const Eigen::VectorXd& inverse_diagonal, const Block& b,
                   Block& x, bool forward) {
   const int n = static_cast<int>(a.rows());
@@ -140,12 +142,11 @@ void gauss_seidel(const Matrix& a, const Eigen::VectorXd& inverse_diagonal, cons
     double s0 = rhs[2 * i], s1 = rhs[2 * i + 1];
     for (int k = outer[i]; k < outer[i + 1]; ++k) {
       const int j = inner[k];
-      if (j == i) continue;
       s0 -= value[k] * y[2 * j];
       s1 -= value[k] * y[2 * j + 1];
     }
-    y[2 * i] = s0 * inverse_diagonal[i];
-    y[2 * i + 1] = s1 * inverse_diagonal[i];
+    y[2 * i] += s0 * inverse_diagonal[i];
+    y[2 * i + 1] += s1 * inverse_diagonal[i];
   };
   if (forward)
     for (int i = 0; i < n; ++i) relax(i);

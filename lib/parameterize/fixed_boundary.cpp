@@ -19,9 +19,12 @@ namespace diskify::param {
 /// a reason) if a factorization or solve fails or gives non-finite values.
 namespace {
 
-/// The mean-value start's relative residual when solved iteratively: the map's smallest
-/// triangles (a protrusion squeezed towards the fixed boundary) need an accurate solve.
-constexpr double kStartTolerance = 1e-10;
+/// The mean-value start's relative residual when solved iteratively. The map's smallest
+/// triangles (a protrusion squeezed towards the fixed boundary) need an accurate solve; a start
+/// with a triangle that is not positive is factored instead. Measured on turbineblade and
+/// kitten: 1e-10, 1e-7 and 1e-5 give the same charts and discrepancies, 1e-7 about 15% less
+/// start time than 1e-10.
+constexpr double kStartTolerance = 1e-8;
 constexpr int kStartMaxIterations = 300;
 
 /// The mean-value system by BiCGSTAB preconditioned with multigrid on its symmetric part. False

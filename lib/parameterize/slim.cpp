@@ -64,6 +64,10 @@ constexpr double kSlimProximal = 1e-8;
 constexpr double kArmijo = 1e-4;
 /// Conjugate-gradient iterations of one amg solve before the chart falls back to factoring.
 constexpr int kSlimCgMaxIterations = 200;
+/// After an amg solve of more iterations than this, the next proxy rebuilds the multigrid
+/// hierarchy (aggregates and prolongators) instead of only its coarse matrices (8 made
+/// turbineblade's optimization 15% slower, 16 and never were even there and on kitten level 1).
+constexpr int kSlimAmgRebuild = 16;
 /// A boundary vertex whose UV angles sum past 2 pi minus this folds the boundary.
 constexpr double kFoldSlack = 1e-9;
 
@@ -441,12 +445,16 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
               (options.slim_solver == SlimSolver::automatic && n >= options.slim_amg_min_vertices));
   if (use_amg) ++stats.amg_charts;
   bool amg_ready = false;
+  int last_cg = 0;  // iterations of the last amg solve
   bool analyzed = false;
   // Factors (or, with amg, sets up) the proxy assembled at the current point. False on failure.
   auto prepare = [&]() {
     const SparseMatrix& sys = iso ? s.isotropic : s.system;
     if (use_amg) {
-      if (amg_ready ? ws.amg.update(sys) : ws.amg.setup(sys)) {
+      // The aggregates are kept while they serve: a solve that needed many iterations means
+      // the weights have moved too far from the ones they were built for.
+      const bool rebuild = !amg_ready || last_cg > kSlimAmgRebuild;
+      if (rebuild ? ws.amg.setup(sys) : ws.amg.update(sys)) {
         amg_ready = true;
         return true;
       }
@@ -474,6 +482,7 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
       const int it = ws.amg.solve(Eigen::Map<const AmgSolver::Block>(in.data(), n, 2), s.block_out,
                                   options.slim_cg_tolerance, kSlimCgMaxIterations);
       stats.cg_iterations += static_cast<std::size_t>(std::min(it, kSlimCgMaxIterations));
+      last_cg = it;
       if (it <= kSlimCgMaxIterations) {
         Eigen::Map<AmgSolver::Block>(out.data(), n, 2) = s.block_out;
         return true;
