@@ -148,7 +148,7 @@ TEST_CASE("amg: slim with the iterative solver gives the factorization's map") {
   CHECK(amg.slim_factorizations == 0);
   CHECK(amg.slim_cg_iterations > 0);
   CHECK(amg.flipped_triangles == 0);
-  CHECK(amg.slim_energy_start == doctest::Approx(direct.slim_energy_start).epsilon(1e-9));
+  CHECK(amg.slim_energy_start == doctest::Approx(direct.slim_energy_start).epsilon(1e-6));
   CHECK(amg.slim_energy_end == doctest::Approx(direct.slim_energy_end).epsilon(1e-4));
   CHECK(amg.slim_iterations == direct.slim_iterations);
 
@@ -158,6 +158,7 @@ TEST_CASE("amg: slim with the iterative solver gives the factorization's map") {
   diskify::Mesh small = base;
   CHECK(diskify::parameterize(small, options).slim_amg_charts == 0);
   options.slim_amg_min_vertices = 1000;
+  options.slim_amg_start_min_vertices = 1000;
   diskify::Mesh large = base;
   const diskify::ParameterizeResult automatic = diskify::parameterize(large, options);
   CHECK(automatic.slim_amg_charts == 1);

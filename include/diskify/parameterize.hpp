@@ -89,9 +89,13 @@ struct ParameterizeOptions {
   SlimSolver slim_solver = SlimSolver::automatic;  ///< slim: how the isotropic proxy is solved
   /// slim with amg: conjugate gradients stop at this residual relative to the right-hand side.
   double slim_cg_tolerance = 1e-4;
-  /// slim with SlimSolver::automatic: charts of at least this many vertices use amg, for the
-  /// proxy and for the mean-value start (>= 0).
+  /// slim with SlimSolver::automatic: charts of at least this many vertices solve the proxy
+  /// with amg (>= 0) ...
   int slim_amg_min_vertices = 20000;
+  /// ... and from this many their mean-value start (>= 0): below it the sparse LU is faster
+  /// (turbineblade's starts of up to 75k vertices: 1.8 s by LU, 2.3 s by amg; kitten level 1's
+  /// of up to 200k: 4.6 s with LU from 80k, 3.7 s with amg from 20k).
+  int slim_amg_start_min_vertices = 80000;
   /// slim: reject every line-search step that would make the chart's boundary fold at a vertex
   /// or cross itself, so the map stays a bijection (its start is one). Costs distortion where
   /// the unguarded optimum overlaps; split_charts and the cut pipeline use it only for charts

@@ -210,7 +210,7 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   if (!(options.slim_cg_tolerance > 0.0 && options.slim_cg_tolerance < 1.0))
     throw Error(ErrorCode::invalid_option, "slim_cg_tolerance must be in (0, 1) (got " +
                                                std::to_string(options.slim_cg_tolerance) + ")");
-  if (options.slim_amg_min_vertices < 0)
+  if (options.slim_amg_min_vertices < 0 || options.slim_amg_start_min_vertices < 0)
     throw Error(ErrorCode::invalid_option, "slim_amg_min_vertices must be >= 0 (got " +
                                                std::to_string(options.slim_amg_min_vertices) + ")");
   if (options.threads < 0)
@@ -471,7 +471,7 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
           const int amg_min = options.slim_solver == SlimSolver::amg ? 0
                               : options.slim_solver == SlimSolver::direct
                                   ? param::kNoAmg
-                                  : options.slim_amg_min_vertices;
+                                  : options.slim_amg_start_min_vertices;
           if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why, amg_min))
             param::tutte(chart, start, ws, local_uv);
         }
