@@ -17,8 +17,10 @@ constexpr double kStrength = 0.08;
 /// Levels stop coarsening at this many unknowns (then one direct factorization) ...
 constexpr int kCoarsest = 400;
 /// ... or when a level keeps more than this fraction of its unknowns, or at this many levels.
-constexpr double kMinCoarsening = 0.85;
+constexpr double kMinCoarsening = 0.5;
 constexpr int kMaxLevels = 25;
+/// coarse_enough(): a coarsest level of at most this many unknowns.
+constexpr int kCoarsestAccepted = 2000;
 /// Power iterations that estimate the spectral radius of D^-1 A for the prolongator's smoothing.
 constexpr int kPowerIterations = 12;
 
@@ -252,6 +254,10 @@ bool AmgSolver::update(const Matrix& lower) {
     multiply_into(levels_[l].r, ap_[l], levels_[l + 1].a, accumulator_);
   }
   return finish_hierarchy();
+}
+
+bool AmgSolver::coarse_enough() const {
+  return !levels_.empty() && levels_.back().a.rows() <= kCoarsestAccepted;
 }
 
 bool AmgSolver::finish_hierarchy() {

@@ -49,6 +49,11 @@ class AmgSolver {
                          int max_iterations);
 
   int levels() const { return static_cast<int>(levels_.size()); }
+  /// Whether the hierarchy reached a small coarsest level (kCoarsest unknowns or a few times
+  /// that). Strongly varying coefficients can stall the aggregation, leaving a large coarsest
+  /// matrix whose factorization would cost what multigrid is meant to save: callers factor the
+  /// whole system instead.
+  bool coarse_enough() const;
   /// Unknowns of level l (0 = the finest).
   int size(int l) const { return static_cast<int>(levels_[l].a.rows()); }
 

@@ -46,7 +46,7 @@ bool solve_mean_value_iteratively(const Chart& c, Workspace& ws, std::vector<Vec
         }
     for (int j = 0; j < ni; ++j) ws.lower.coeffRef(j, j) += shift[j];
   }
-  if (!ws.amg.setup(ws.lower)) return false;
+  if (!ws.amg.setup(ws.lower) || !ws.amg.coarse_enough()) return false;
   ws.block_rhs = ws.rhs;
   const int it = ws.amg.solve_nonsymmetric(ws.transposed, ws.block_rhs, ws.block_solution,
                                            kStartTolerance, kStartMaxIterations);

@@ -454,11 +454,12 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
       // The aggregates are kept while they serve: a solve that needed many iterations means
       // the weights have moved too far from the ones they were built for.
       const bool rebuild = !amg_ready || last_cg > kSlimAmgRebuild;
-      if (rebuild ? ws.amg.setup(sys) : ws.amg.update(sys)) {
+      if ((rebuild ? ws.amg.setup(sys) : ws.amg.update(sys)) && ws.amg.coarse_enough()) {
         amg_ready = true;
         return true;
       }
-      use_amg = false;  // the coarsest level did not factor: the whole system will say why
+      // The coarsest level did not factor (the whole system will say why) or stayed large.
+      use_amg = false;
       ++stats.amg_fallbacks;
     }
     if (!analyzed) {
