@@ -67,4 +67,22 @@ for pl in segment cut; do
   done
 done
 $bench "$meshes/kitten.obj" --runs 1 --threads 2 --subdivide 0 1 2 --csv "$out/scale_kitten_subdivided.csv"
+# Multigrid against the factorization: slim's solver on every shared mesh (one thread), on the
+# two large meshes (medians of 3, two threads) and on the subdivided kitten; then one system per
+# size, both ways (scripts/solver-comparison.cpp).
+for pl in segment cut; do
+  for solver in auto direct; do
+    $bench "$meshes" --runs 1 --threads 1 --pipeline "$pl" --slim-solver "$solver" \
+      --csv "$out/solver_${pl}_${solver}.csv"
+    $bench "$meshes/turbineblade.ply" "$meshes/kitten.obj" --runs 3 --threads 2 --pipeline "$pl" \
+      --slim-solver "$solver" --csv "$out/solver_large_${pl}_${solver}.csv"
+  done
+done
+for solver in auto direct; do
+  $bench "$meshes/kitten.obj" --runs 1 --threads 2 --subdivide 0 1 2 --slim-solver "$solver" \
+    --csv "$out/solver_kitten_subdivided_${solver}.csv"
+done
+g++ -O2 -DNDEBUG -std=c++17 -Ilib -I/usr/include/eigen3 scripts/solver-comparison.cpp \
+  lib/parameterize/amg.cpp -o "$out/solver-comparison"
+"$out/solver-comparison" > "$out/solver-comparison.md"
 echo "results in $out/"

@@ -26,6 +26,12 @@
 /// mean area and angle discrepancy in a fraction of the time (BENCHMARKS.md "The isotropic
 /// proxy").
 ///
+/// Large charts (ParameterizeOptions::slim_amg_min_vertices, SlimSolver) solve the isotropic
+/// proxy by conjugate gradients preconditioned with algebraic multigrid instead (amg.hpp): the
+/// factorization's cost grows like n^1.5, an iteration of multigrid-preconditioned CG like n, and
+/// a handful of them reach slim_cg_tolerance whatever the size. An inexact direction changes
+/// nothing in the line search's guarantees.
+///
 /// The factorization is the cost of an iteration. So the proxy is refactored only every
 /// `slim_refresh` iterations; in between, the directions come from L-BFGS (Nocedal 1980) with the
 /// last factored proxy as its initial inverse Hessian, which corrects the stale proxy with the
