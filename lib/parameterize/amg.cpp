@@ -179,6 +179,39 @@ void multiply_into(const Matrix& a, const Matrix& b, Matrix& c, std::vector<doub
   }
 }
 
+/// c = a b: the pattern by one pass with a marker per row (each column's rows sorted), then the
+/// values by multiply_into. Replaces Eigen's conservative product, which sorts through a
+/// temporary and copies it into c.
+void multiply(const Matrix& a, const Matrix& b, Matrix& c, std::vector<double>& acc,
+              std::vector<int>& marker, std::vector<int>& rows) {
+  const int m = static_cast<int>(a.rows()), cols = static_cast<int>(b.cols());
+  const int *a_outer = a.outerIndexPtr(), *a_inner = a.innerIndexPtr();
+  const int *b_outer = b.outerIndexPtr(), *b_inner = b.innerIndexPtr();
+  marker.assign(static_cast<std::size_t>(m), -1);
+  std::vector<int> outer(static_cast<std::size_t>(cols) + 1, 0);
+  rows.clear();
+  for (int j = 0; j < cols; ++j) {
+    const std::size_t begin = rows.size();
+    for (int k = b_outer[j]; k < b_outer[j + 1]; ++k) {
+      const int col = b_inner[k];
+      for (int e = a_outer[col]; e < a_outer[col + 1]; ++e) {
+        const int row = a_inner[e];
+        if (marker[row] != j) {
+          marker[row] = j;
+          rows.push_back(row);
+        }
+      }
+    }
+    std::sort(rows.begin() + static_cast<std::ptrdiff_t>(begin), rows.end());
+    outer[j + 1] = static_cast<int>(rows.size());
+  }
+  c.resize(m, cols);
+  c.resizeNonZeros(static_cast<Eigen::Index>(rows.size()));
+  std::copy(outer.begin(), outer.end(), c.outerIndexPtr());
+  std::copy(rows.begin(), rows.end(), c.innerIndexPtr());
+  multiply_into(a, b, c, acc);
+}
+
 }  // namespace
 
 void AmgSolver::copy_lower(const Matrix& lower) {
@@ -189,6 +222,9 @@ void AmgSolver::copy_lower(const Matrix& lower) {
 
 bool AmgSolver::setup(const Matrix& lower) {
   levels_.clear();
+  // Never reallocated: Level's Eigen members are not nothrow-movable, so growing the vector
+  // would copy every level built so far.
+  levels_.reserve(kMaxLevels);
   levels_.emplace_back();
   levels_[0].a = lower.selfadjointView<Eigen::Lower>();
   levels_[0].a.makeCompressed();
@@ -205,6 +241,7 @@ bool AmgSolver::setup(const Matrix& lower) {
       }
   }
   ap_.clear();
+  ap_.reserve(kMaxLevels);
   std::vector<int> agg;
   while (static_cast<int>(levels_.size()) < kMaxLevels) {
     Level& fine = levels_.back();
@@ -227,7 +264,7 @@ bool AmgSolver::setup(const Matrix& lower) {
     const double omega = 4.0 / (3.0 * spectral_radius(fine.a, fine.inverse_diagonal));
     // A P0 holds P0's pattern (a_ii is in it), so P is A P0's pattern with new values (built
     // in place: Eigen's sparse difference would insert entry by entry).
-    fine.p = fine.a * p0;
+    multiply(fine.a, p0, fine.p, accumulator_, marker_, rows_);
     for (int c = 0; c < nc; ++c)
       for (Matrix::InnerIterator e(fine.p, c); e; ++e)
         e.valueRef() =
@@ -237,10 +274,9 @@ bool AmgSolver::setup(const Matrix& lower) {
     fine.r = fine.p.transpose();
     fine.r.makeCompressed();
     Level coarse;
-    ap_.push_back(fine.a * fine.p);
-    ap_.back().makeCompressed();
-    coarse.a = fine.r * ap_.back();
-    coarse.a.makeCompressed();
+    ap_.emplace_back();
+    multiply(fine.a, fine.p, ap_.back(), accumulator_, marker_, rows_);
+    multiply(fine.r, ap_.back(), coarse.a, accumulator_, marker_, rows_);
     levels_.push_back(std::move(coarse));
   }
   return finish_hierarchy();

@@ -73,7 +73,8 @@ class AmgSolver {
   std::vector<Level> levels_;
   std::vector<int> full_source_;  ///< per entry of levels_[0].a: its entry in the lower triangle
   std::vector<double> accumulator_;
-  std::vector<Matrix> ap_;  ///< A_l P_l per level, its pattern fixed at setup
+  std::vector<int> marker_, rows_;  ///< scratch of the sparse products' patterns
+  std::vector<Matrix> ap_;          ///< A_l P_l per level, its pattern fixed at setup
   Eigen::SimplicialLDLT<Matrix> coarsest_;
   /// One V-cycle on r into z.
   void precondition(const Block& r, Block& z);
