@@ -179,7 +179,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--slim-cg-tolerance", slim_cg_tolerance,
                  "slim with amg: relative residual of the conjugate gradients")
-      ->check(CLI::Range(1e-14, 0.5))
+      ->check(tools::cg_tolerance_check())
       ->capture_default_str();
   app.add_option("--slim-amg-from", slim_amg_from,
                  "slim with --slim-solver auto: charts of at least this many vertices use amg")

@@ -47,6 +47,20 @@ Run run_pipeline(const std::string& input, Pipeline pipeline, const diskify::Cut
   return run;
 }
 
+CLI::Validator cg_tolerance_check() {
+  return CLI::Validator(
+      [](std::string& in) -> std::string {
+        try {
+          std::size_t used = 0;
+          const double v = std::stod(in, &used);
+          if (used == in.size() && v > 0.0 && v <= 0.5) return {};
+        } catch (const std::exception&) {
+        }
+        return "must be a number in (0, 0.5], got '" + in + "'";
+      },
+      "(0, 0.5]");
+}
+
 void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default_output) {
   app.add_option("INPUT", a.input, "input mesh (.obj .off .ply .stl)")->required();
   app.add_option("-o,--output", a.output,
@@ -111,7 +125,7 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
   app.add_option("--slim-cg-tolerance", a.slim_cg_tolerance,
                  "slim with amg: conjugate gradients stop at this residual relative to the "
                  "right-hand side")
-      ->check(CLI::Range(1e-14, 0.5))
+      ->check(cg_tolerance_check())
       ->capture_default_str();
   app.add_option("--threads", a.threads,
                  "threads that unwrap charts at once (0 = the machine's cores); the output is "

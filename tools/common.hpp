@@ -94,6 +94,9 @@ struct CommonArgs {
   double slim_cg_tolerance = diskify::ParameterizeOptions{}.slim_cg_tolerance;
 };
 
+/// --slim-cg-tolerance's check: a number in (0, 0.5], with a readable message.
+CLI::Validator cg_tolerance_check();
+
 /// Declares the shared options on `app`; `default_output` describes the -o default.
 void add_common_options(CLI::App& app, CommonArgs& args, const std::string& default_output);
 
