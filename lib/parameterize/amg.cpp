@@ -11,8 +11,8 @@ namespace {
 
 using Matrix = AmgSolver::Matrix;
 
-/// j is a strong neighbour of i when |a_ij| >= kStrength sqrt(a_ii a_jj) (Vanek et al.'s
-/// epsilon for 2D problems).
+/// j is a strong neighbour of i on level l when |a_ij| >= kStrength 2^-l sqrt(a_ii a_jj) (Vanek et
+/// al.'s epsilon for 2D problems).
 constexpr double kStrength = 0.08;
 /// Levels stop coarsening at this many unknowns (then one direct factorization) ...
 constexpr int kCoarsest = 400;
@@ -28,7 +28,8 @@ constexpr int kPowerIterations = 12;
 /// passes: whole strong neighbourhoods first, then each left-over unknown joins the aggregate it
 /// is most strongly connected to, then what remains forms aggregates with its free neighbours.
 /// Returns the number of aggregates; agg[i] is unknown i's.
-int aggregate(const Matrix& a, const Eigen::VectorXd& diagonal, std::vector<int>& agg) {
+int aggregate(const Matrix& a, const Eigen::VectorXd& diagonal, double strength,
+              std::vector<int>& agg) {
   const int n = static_cast<int>(a.rows());
   const int* outer = a.outerIndexPtr();
   const int* inner = a.innerIndexPtr();
@@ -36,7 +37,7 @@ int aggregate(const Matrix& a, const Eigen::VectorXd& diagonal, std::vector<int>
   auto strong = [&](int i, int k) {
     const int j = inner[k];
     return j != i &&
-           std::abs(value[k]) >= kStrength * std::sqrt(std::abs(diagonal[i] * diagonal[j]));
+           std::abs(value[k]) >= strength * std::sqrt(std::abs(diagonal[i] * diagonal[j]));
   };
   agg.assign(static_cast<std::size_t>(n), -1);
   int count = 0;
@@ -249,7 +250,9 @@ bool AmgSolver::setup(const Matrix& lower) {
     if (n <= kCoarsest) break;
     const Eigen::VectorXd diagonal = diagonal_of(fine.a);
     fine.inverse_diagonal = diagonal.cwiseInverse();
-    const int nc = aggregate(fine.a, diagonal, agg);
+    // Vanek et al.'s threshold, halved at every coarser level.
+    const double strength = kStrength * std::ldexp(1.0, -static_cast<int>(levels_.size() - 1));
+    const int nc = aggregate(fine.a, diagonal, strength, agg);
     if (nc >= kMinCoarsening * n || nc < 1) break;
     // Tentative prolongator: 1 at (i, agg[i]); smoothed, P = (I - omega D^-1 A) P0 with
     // omega = 4 / (3 rho(D^-1 A)).
