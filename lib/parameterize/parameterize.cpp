@@ -43,6 +43,42 @@ using param::Workspace;
 // ------------------------------------------------------------------------------------------------
 // Names
 
+namespace {
+
+// Every value of each option enum, in the order the error messages list them.
+constexpr ParamMethod kMethods[] = {ParamMethod::tutte, ParamMethod::mvc,  ParamMethod::harmonic,
+                                    ParamMethod::lscm,  ParamMethod::arap, ParamMethod::slim};
+constexpr BoundaryShape kShapes[] = {BoundaryShape::rounded, BoundaryShape::ellipse,
+                                     BoundaryShape::circle, BoundaryShape::square};
+constexpr SlimProxy kProxies[] = {SlimProxy::isotropic, SlimProxy::full};
+constexpr SlimSolver kSolvers[] = {SlimSolver::automatic, SlimSolver::direct, SlimSolver::amg};
+
+/// The value of `values` that to_string names `name`; else Error(invalid_option): "unknown
+/// <what> '<name>' (expected a, b or c)".
+template <class E, std::size_t N>
+E parse_name(const std::string& name, const E (&values)[N], const char* what) {
+  std::string expected;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (name == to_string(values[i])) return values[i];
+    expected += i == 0 ? "" : (i + 1 == N ? " or " : ", ");
+    expected += to_string(values[i]);
+  }
+  throw Error(ErrorCode::invalid_option,
+              std::string("unknown ") + what + " '" + name + "' (expected " + expected + ")");
+}
+
+/// Error(invalid_option) "unknown <what> (value <v>)" unless v is one of `values` (an enum
+/// option set from outside the names, e.g. by a cast).
+template <class E, std::size_t N>
+void check_known(E v, const E (&values)[N], const char* what) {
+  for (E known : values)
+    if (v == known) return;
+  throw Error(ErrorCode::invalid_option, std::string("unknown ") + what + " (value " +
+                                             std::to_string(static_cast<int>(v)) + ")");
+}
+
+}  // namespace
+
 const char* to_string(ParamMethod method) {
   switch (method) {
     case ParamMethod::tutte:
@@ -62,12 +98,7 @@ const char* to_string(ParamMethod method) {
 }
 
 ParamMethod parse_param_method(const std::string& name) {
-  for (ParamMethod m : {ParamMethod::tutte, ParamMethod::mvc, ParamMethod::harmonic,
-                        ParamMethod::lscm, ParamMethod::arap, ParamMethod::slim})
-    if (name == to_string(m)) return m;
-  throw Error(ErrorCode::invalid_option,
-              "unknown parameterization method '" + name +
-                  "' (expected tutte, mvc, harmonic, lscm, arap or slim)");
+  return parse_name(name, kMethods, "parameterization method");
 }
 
 const char* to_string(BoundaryShape shape) {
@@ -85,11 +116,7 @@ const char* to_string(BoundaryShape shape) {
 }
 
 BoundaryShape parse_boundary_shape(const std::string& name) {
-  for (BoundaryShape s : {BoundaryShape::circle, BoundaryShape::square, BoundaryShape::ellipse,
-                          BoundaryShape::rounded})
-    if (name == to_string(s)) return s;
-  throw Error(ErrorCode::invalid_option, "unknown boundary shape '" + name +
-                                             "' (expected rounded, ellipse, circle or square)");
+  return parse_name(name, kShapes, "boundary shape");
 }
 
 const char* to_string(SlimProxy proxy) {
@@ -103,10 +130,7 @@ const char* to_string(SlimProxy proxy) {
 }
 
 SlimProxy parse_slim_proxy(const std::string& name) {
-  for (SlimProxy p : {SlimProxy::isotropic, SlimProxy::full})
-    if (name == to_string(p)) return p;
-  throw Error(ErrorCode::invalid_option,
-              "unknown slim proxy '" + name + "' (expected isotropic or full)");
+  return parse_name(name, kProxies, "slim proxy");
 }
 
 const char* to_string(SlimSolver solver) {
@@ -122,10 +146,7 @@ const char* to_string(SlimSolver solver) {
 }
 
 SlimSolver parse_slim_solver(const std::string& name) {
-  for (SlimSolver v : {SlimSolver::automatic, SlimSolver::direct, SlimSolver::amg})
-    if (name == to_string(v)) return v;
-  throw Error(ErrorCode::invalid_option,
-              "unknown slim solver '" + name + "' (expected auto, direct or amg)");
+  return parse_name(name, kSolvers, "slim solver");
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -168,24 +189,8 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   using OpenMesh::HalfedgeHandle;
   using OpenMesh::VertexHandle;
 
-  switch (options.method) {
-    case ParamMethod::tutte:
-    case ParamMethod::mvc:
-    case ParamMethod::harmonic:
-    case ParamMethod::lscm:
-    case ParamMethod::arap:
-    case ParamMethod::slim:
-      break;
-    default:
-      throw Error(ErrorCode::invalid_option, "unknown parameterization method (value " +
-                                                 std::to_string(static_cast<int>(options.method)) +
-                                                 ")");
-  }
-  if (options.boundary != BoundaryShape::circle && options.boundary != BoundaryShape::square &&
-      options.boundary != BoundaryShape::ellipse && options.boundary != BoundaryShape::rounded)
-    throw Error(ErrorCode::invalid_option, "unknown boundary shape (value " +
-                                               std::to_string(static_cast<int>(options.boundary)) +
-                                               ")");
+  check_known(options.method, kMethods, "parameterization method");
+  check_known(options.boundary, kShapes, "boundary shape");
   if (options.arap_iterations < 0)
     throw Error(ErrorCode::invalid_option, "arap_iterations must be >= 0 (got " +
                                                std::to_string(options.arap_iterations) + ")");
@@ -198,21 +203,16 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   if (options.slim_memory < 0)
     throw Error(ErrorCode::invalid_option,
                 "slim_memory must be >= 0 (got " + std::to_string(options.slim_memory) + ")");
-  if (options.slim_proxy != SlimProxy::isotropic && options.slim_proxy != SlimProxy::full)
-    throw Error(
-        ErrorCode::invalid_option,
-        "unknown slim proxy (value " + std::to_string(static_cast<int>(options.slim_proxy)) + ")");
-  if (options.slim_solver != SlimSolver::automatic && options.slim_solver != SlimSolver::direct &&
-      options.slim_solver != SlimSolver::amg)
-    throw Error(ErrorCode::invalid_option,
-                "unknown slim solver (value " +
-                    std::to_string(static_cast<int>(options.slim_solver)) + ")");
+  check_known(options.slim_proxy, kProxies, "slim proxy");
+  check_known(options.slim_solver, kSolvers, "slim solver");
   if (!(options.slim_cg_tolerance > 0.0 && options.slim_cg_tolerance < 1.0))
     throw Error(ErrorCode::invalid_option, "slim_cg_tolerance must be in (0, 1) (got " +
                                                std::to_string(options.slim_cg_tolerance) + ")");
   if (options.slim_amg_min_vertices < 0 || options.slim_amg_start_min_vertices < 0)
-    throw Error(ErrorCode::invalid_option, "slim_amg_min_vertices must be >= 0 (got " +
-                                               std::to_string(options.slim_amg_min_vertices) + ")");
+    throw Error(ErrorCode::invalid_option,
+                "slim_amg_min_vertices and slim_amg_start_min_vertices must be >= 0 (got " +
+                    std::to_string(options.slim_amg_min_vertices) + " and " +
+                    std::to_string(options.slim_amg_start_min_vertices) + ")");
   if (options.threads < 0)
     throw Error(ErrorCode::invalid_option,
                 "threads must be >= 0 (got " + std::to_string(options.threads) + ")");
