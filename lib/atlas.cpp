@@ -63,6 +63,16 @@ void unscale(AtlasResult& result, int e) {
   result.packing.scale = std::ldexp(result.packing.scale, e);
 }
 
+/// The slim work of a later pass (cone branches, overlap redo) added to the pipeline's counts;
+/// the chart and triangle counts are the caller's to set.
+void add_slim_work(ParameterizeResult& total, const ParameterizeResult& pass) {
+  total.slim_iterations += pass.slim_iterations;
+  total.slim_factorizations += pass.slim_factorizations;
+  total.slim_amg_charts += pass.slim_amg_charts;
+  total.slim_cg_iterations += pass.slim_cg_iterations;
+  total.slim_amg_fallbacks += pass.slim_amg_fallbacks;
+}
+
 }  // namespace
 
 const char* to_string(Pipeline pipeline) {
@@ -149,11 +159,7 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
         result.cones = cut_to_cones(mesh, options.parameterize, options.cones);
         const ParameterizeResult& p = result.cones.parameterization;
         optimize += p.optimize_seconds;
-        result.parameterization.slim_iterations += p.slim_iterations;
-        result.parameterization.slim_factorizations += p.slim_factorizations;
-        result.parameterization.slim_amg_charts += p.slim_amg_charts;
-        result.parameterization.slim_cg_iterations += p.slim_cg_iterations;
-        result.parameterization.slim_amg_fallbacks += p.slim_amg_fallbacks;
+        add_slim_work(result.parameterization, p);
         result.parameterization.fallbacks += p.fallbacks;
         if (result.cones.branches > 0) count_uv_triangles(mesh, result.parameterization);
       }
@@ -167,11 +173,7 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
             unwrap_without_overlap(mesh, options.parameterize, overlapping, redo);
         optimize += redo.optimize_seconds;
         result.parameterization.slim_guarded += redo.slim_guarded;
-        result.parameterization.slim_iterations += redo.slim_iterations;
-        result.parameterization.slim_factorizations += redo.slim_factorizations;
-        result.parameterization.slim_amg_charts += redo.slim_amg_charts;
-        result.parameterization.slim_cg_iterations += redo.slim_cg_iterations;
-        result.parameterization.slim_amg_fallbacks += redo.slim_amg_fallbacks;
+        add_slim_work(result.parameterization, redo);
         count_uv_triangles(mesh, result.parameterization);  // the final UVs' counts
       }
     }

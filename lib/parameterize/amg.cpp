@@ -2,6 +2,7 @@
 /// Smoothed-aggregation AMG preconditioned conjugate gradients (see amg.hpp).
 
 #include "amg.hpp"
+#include "sparse_position.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -157,9 +158,9 @@ void gauss_seidel(const Matrix& a, const Eigen::VectorXd& inverse_diagonal, cons
     for (int i = n - 1; i >= 0; --i) relax(i);
 }
 
-/// c = a b numerically, c's pattern already that of the product (an earlier conservative
-/// product of the same patterns): one dense accumulator column at a time, cleared through c's
-/// own pattern, so nothing is allocated or sorted.
+/// c = a b numerically, c's pattern already that of the product (set by multiply() from the
+/// same patterns): one dense accumulator column at a time, cleared through c's own pattern, so
+/// nothing is allocated or sorted.
 void multiply_into(const Matrix& a, const Matrix& b, Matrix& c, std::vector<double>& acc) {
   acc.assign(static_cast<std::size_t>(a.rows()), 0.0);
   const int *a_outer = a.outerIndexPtr(), *a_inner = a.innerIndexPtr();
@@ -233,13 +234,9 @@ bool AmgSolver::setup(const Matrix& lower) {
     const Matrix& a = levels_[0].a;
     full_source_.resize(static_cast<std::size_t>(a.nonZeros()));
     const int *outer = a.outerIndexPtr(), *inner = a.innerIndexPtr();
-    const int *l_outer = lower.outerIndexPtr(), *l_inner = lower.innerIndexPtr();
     for (int j = 0; j < static_cast<int>(a.cols()); ++j)
-      for (int e = outer[j]; e < outer[j + 1]; ++e) {
-        const int row = std::max(inner[e], j), col = std::min(inner[e], j);
-        full_source_[e] = static_cast<int>(
-            std::lower_bound(l_inner + l_outer[col], l_inner + l_outer[col + 1], row) - l_inner);
-      }
+      for (int e = outer[j]; e < outer[j + 1]; ++e)
+        full_source_[e] = value_position(lower, std::max(inner[e], j), std::min(inner[e], j));
   }
   ap_.clear();
   ap_.reserve(kMaxLevels);
@@ -257,7 +254,6 @@ bool AmgSolver::setup(const Matrix& lower) {
     // Tentative prolongator: 1 at (i, agg[i]); smoothed, P = (I - omega D^-1 A) P0 with
     // omega = 4 / (3 rho(D^-1 A)).
     Matrix p0(n, nc);
-    p0.reserve(Eigen::VectorXi::Constant(nc, 1));
     {
       std::vector<Eigen::Triplet<double>> t;
       t.reserve(static_cast<std::size_t>(n));

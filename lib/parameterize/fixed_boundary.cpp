@@ -11,12 +11,6 @@
 
 namespace diskify::param {
 
-/// Interior vertices i of the chart solve sum_j w_ij (u_i - u_j) = 0 with uv[0..nb) fixed.
-/// Weights are gathered per triangle corner: uniform 1/2 per triangle edge (each edge at an
-/// interior vertex has two triangles), mean value tan(a_i / 2) / |x_i - x_j| at corner i for its
-/// two edges (Floater 2003, eq. 5.1), cotangent cot(c) / 2 for the edge opposite corner c.
-/// Symmetric systems use sparse Cholesky (LDLT), mean value SymmetricPatternLU. Returns false (with
-/// a reason) if a factorization or solve fails or gives non-finite values.
 namespace {
 
 /// The mean-value start's relative residual when solved iteratively. The map's smallest
@@ -62,6 +56,12 @@ bool solve_mean_value_iteratively(const Chart& c, Workspace& ws, std::vector<Vec
 
 }  // namespace
 
+/// Interior vertices i of the chart solve sum_j w_ij (u_i - u_j) = 0 with uv[0..nb) fixed.
+/// Weights are gathered per triangle corner: uniform 1/2 per triangle edge (each edge at an
+/// interior vertex has two triangles), mean value tan(a_i / 2) / |x_i - x_j| at corner i for its
+/// two edges (Floater 2003, eq. 5.1), cotangent cot(c) / 2 for the edge opposite corner c.
+/// Symmetric systems use sparse Cholesky (LDLT), mean value SymmetricPatternLU. Returns false (with
+/// a reason) if a factorization or solve fails or gives non-finite values.
 bool solve_fixed_boundary(const Chart& c, Weights weights, Workspace& ws, std::vector<Vec2>& uv,
                           std::string& why, int amg_min_unknowns) {
   const int nb = c.nb, ni = c.n() - nb;

@@ -52,6 +52,7 @@
 
 #include "detail/segments.hpp"
 #include "methods.hpp"
+#include "sparse_position.hpp"
 
 namespace diskify::param {
 namespace {
@@ -105,14 +106,6 @@ void slim_weights(const Eigen::Matrix2d& j, double& w1, double& w2) {
   const double s1 = std::sqrt(mean + radius), s2 = det / s1;
   w1 = (1.0 + s1) * (1.0 + s1 * s1) / (s1 * s1 * s1);
   w2 = (1.0 + s2) * (1.0 + s2 * s2) / (s2 * s2 * s2);
-}
-
-/// The value position of the stored entry (row, col) of a compressed column-major matrix.
-int value_position(const SparseMatrix& m, int row, int col) {
-  const int* outer = m.outerIndexPtr();
-  const int* inner = m.innerIndexPtr();
-  return static_cast<int>(std::lower_bound(inner + outer[col], inner + outer[col + 1], row) -
-                          inner);
 }
 
 /// The value position of every diagonal entry of m.
