@@ -512,16 +512,21 @@ struct Placement {
 /// smaller x, then the earlier orientation). False as soon as one chart does not fit.
 class Packer {
  public:
-  Packer(const std::vector<Chart>& charts, int columns, double r, int orientations, bool rectangles)
+  /// `holes`: outlines may drop into the holes under earlier footprints (horizon); otherwise
+  /// every footprint rests on the ones below (skyline, and horizon above hole_charts charts).
+  Packer(const std::vector<Chart>& charts, int columns, double r, int orientations, bool rectangles,
+         bool holes)
       : charts_(charts),
         columns_(columns),
         r_(r),
         orientations_(rectangles ? std::min(orientations, 2) : orientations),
-        rectangles_(rectangles) {}
+        rectangles_(rectangles),
+        holes_(holes && !rectangles),
+        dead_(2.0 * r + kRasterSlack) {}
 
   bool run(double f, const std::vector<int>& order, std::vector<Placement>& placements) {
     placements.assign(charts_.size(), Placement{});
-    if (rectangles_)
+    if (!holes_)
       horizon_.assign(static_cast<std::size_t>(columns_), 0.0);
     else
       occupied_.assign(static_cast<std::size_t>(columns_), {});
@@ -545,7 +550,7 @@ class Packer {
         for (int x = 0; x + p.columns <= columns_; ++x) {
           if (!(p.height < best_top)) break;  // y >= 0: nothing left can end lower
           const double y =
-              rectangles_ ? on_horizon(p, x, best_top, hint) : in_free_space(p, x, best_top, hint);
+              holes_ ? in_free_space(p, x, best_top, hint) : on_horizon(p, x, best_top, hint);
           if (!(y + p.height < best_top)) continue;
           best_top = y + p.height;
           best_x = x;
@@ -556,12 +561,12 @@ class Packer {
       if (best_x < 0) return false;
       const Profile& p = profiles_[best_o];  // one slot per orientation: still intact
       for (int i = 0; i < p.columns; ++i) {
-        if (rectangles_) {
+        if (!holes_) {
           double& h = horizon_[best_x + i];
-          h = std::max(h, best_y + p.top[i]);
+          if (p.bottom[i] <= p.top[i]) h = std::max(h, best_y + p.top[i]);
         } else if (p.bottom[i] <= p.top[i]) {
           Intervals& column = occupied_[best_x + i];
-          occupy(column, best_y + p.bottom[i], best_y + p.top[i]);
+          occupy(column, best_y + p.bottom[i], best_y + p.top[i], dead_);
           double widest = column.front().first;  // the hole under the lowest interval
           for (std::size_t j = 1; j < column.size(); ++j)
             widest = std::max(widest, column[j].first - column[j - 1].second);
@@ -643,13 +648,17 @@ class Packer {
     return y;
   }
 
-  /// Adds [lo, hi] to a column, merging it with the intervals it overlaps or touches.
-  static void occupy(Intervals& column, double lo, double hi) {
-    auto first = std::lower_bound(
-        column.begin(), column.end(), lo,
-        [](const std::pair<double, double>& iv, double value) { return iv.second < value; });
+  /// Adds [lo, hi] to a column, merging it with the intervals it overlaps or touches, and with
+  /// those it leaves a hole of less than `dead` to (and with the bottom, likewise): no footprint
+  /// fits in such a hole, and a column of fewer intervals is searched faster.
+  static void occupy(Intervals& column, double lo, double hi, double dead) {
+    if (lo < dead) lo = 0.0;
+    auto first = std::lower_bound(column.begin(), column.end(), lo,
+                                  [dead](const std::pair<double, double>& iv, double value) {
+                                    return iv.second + dead <= value;
+                                  });
     auto last = first;
-    while (last != column.end() && last->first <= hi) {
+    while (last != column.end() && last->first < hi + dead) {
       lo = std::min(lo, last->first);
       hi = std::max(hi, last->second);
       ++last;
@@ -664,9 +673,13 @@ class Packer {
   double r_;
   int orientations_;
   bool rectangles_;
+  bool holes_;
   std::vector<double> horizon_, lo_, hi_;
   std::vector<Intervals> occupied_;
   std::vector<double> widest_gap_;  ///< per column: the tallest hole under its top
+  /// Holes lower than this are filled: every footprint column is taller (the padding 2r, and
+  /// make_profile's slack on both sides).
+  double dead_;
   Profile profiles_[4];
 };
 
@@ -712,6 +725,9 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   if (options.orientations != 1 && options.orientations != 2 && options.orientations != 4)
     throw Error(ErrorCode::invalid_option,
                 "pack orientations must be 1, 2 or 4, got " + std::to_string(options.orientations));
+  if (options.hole_charts < 0)
+    throw Error(ErrorCode::invalid_option,
+                "pack hole_charts must be >= 0, got " + std::to_string(options.hole_charts));
 
   auto region = face_region(mesh);
   auto uv = halfedge_uv(mesh);
@@ -780,7 +796,8 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   if (widest > 0.0) upper = std::min(upper, free_side / widest);
   if (!std::isfinite(upper)) upper = longest > 0.0 ? free_side / longest : 1.0;
 
-  Packer packer(charts, columns, r, options.orientations, options.method == PackMethod::skyline);
+  Packer packer(charts, columns, r, options.orientations, options.method == PackMethod::skyline,
+                k <= options.hole_charts);
   std::vector<Placement> best, trial;
   double best_scale = 0.0;
   auto fits = [&](double scale) {

@@ -489,7 +489,8 @@ TEST_CASE("pack: 1280 charts, fast") {
   MESSAGE("1280 charts packed in " << seconds << " s, utilization " << result.utilization << ", "
                                    << result.attempts << " packings tried");
   // A guard against a blow-up, not a benchmark: ~0.9 s in Release on the project's machine
-  // (12 packings of 1280 rounded outlines); sanitizer builds run several times slower.
+  // (12 packings of 1280 rounded outlines, searching the holes; above the default hole_charts
+  // they now rest on each other, faster); sanitizer builds run several times slower.
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   CHECK(seconds < 30.0);
 #else
@@ -597,12 +598,13 @@ Mesh big_and_small_disks(int small, double r) {
   return mesh;
 }
 
-TEST_CASE("pack: horizon drops small charts into the holes under a round chart") {
-  // The big disk goes first, onto the floor; its lower arc leaves two pockets at the floor
-  // that no chart dropped from above can reach. The horizon packer searches the free space, so
-  // some small disks land in them: their centre is under the big disk's lower arc.
+/// Packs big_and_small_disks(40, 0.08) with horizon, padding 2 at 1024 and `hole_charts`;
+/// checks the packing and returns how many small disks have their centre under the big disk's
+/// lower arc (in a pocket at the floor that no chart dropped from above can reach).
+int small_disks_under_the_arc(int hole_charts) {
   Mesh mesh = big_and_small_disks(40, 0.08);
-  const auto o = options_for(PackMethod::horizon, 1024, 2);
+  auto o = options_for(PackMethod::horizon, 1024, 2);
+  o.hole_charts = hole_charts;
   const auto result = diskify::pack(mesh, o);
   check_packing(mesh, result, o);
   auto region = diskify::face_region(mesh);
@@ -623,8 +625,26 @@ TEST_CASE("pack: horizon drops small charts into the holes under a round chart")
     const double dx = m[0] - centre[0];
     if (std::abs(dx) < radius && m[1] < centre[1] - std::sqrt(radius * radius - dx * dx)) ++under;
   }
-  INFO("small charts under the big one's arc: " << under << ", utilization " << result.utilization);
-  CHECK(under >= 2);
+  INFO("hole_charts " << hole_charts << ": small charts under the big one's arc: " << under
+                      << ", utilization " << result.utilization);
+  return under;
+}
+
+TEST_CASE("pack: horizon drops small charts into the holes under a round chart") {
+  // The big disk goes first, onto the floor; its lower arc leaves two pockets at the floor.
+  // The horizon packer searches the free space, so some small disks land in them.
+  CHECK(small_disks_under_the_arc(diskify::PackOptions{}.hole_charts) >= 2);
+}
+
+TEST_CASE("pack: above hole_charts charts, horizon outlines rest on the ones below") {
+  // The same 41 charts with hole_charts 40: none reaches the pockets, the packing is still
+  // valid. (The default, 1000, keeps soups of thousands of one-triangle charts fast.)
+  CHECK(small_disks_under_the_arc(41) >= 2);
+  CHECK(small_disks_under_the_arc(40) == 0);
+  Mesh mesh = big_and_small_disks(2, 0.08);
+  auto o = options_for(PackMethod::horizon, 1024, 2);
+  o.hole_charts = -1;
+  expect_error([&] { diskify::pack(mesh, o); }, diskify::ErrorCode::invalid_option, "hole_charts");
 }
 
 TEST_CASE("pack: charts with extreme UV scales stay in the unit square") {

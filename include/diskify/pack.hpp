@@ -18,6 +18,7 @@ enum class PackMethod {
             ///< at the lowest position where it overlaps none of the charts placed so far: like
             ///< "Tetris" packing (Levy et al. 2002, section 6) round charts nest into each
             ///< other's gaps, and small charts also fill the holes left under bigger ones
+            ///< (up to PackOptions::hole_charts charts)
 };
 
 /// "grid", "skyline" or "horizon".
@@ -39,6 +40,12 @@ struct PackOptions {
                           ///< every chart also stays padding / 2 texels from the square's edge
   int orientations = 4;   ///< turns tried per chart after it is rotated to its minimum-area
                           ///< rectangle: 1 (none), 2 (also 90 degrees) or 4 (0, 90, 180, 270)
+  /// horizon: up to this many charts (>= 0), small charts also drop into the holes under bigger
+  /// ones; above, every outline rests on the ones below it. Searching the holes costs about
+  /// charts x texel columns x chart width x holes per column per packing tried: 35 s for an
+  /// unwelded STL soup of 4520 one-triangle charts, against 0.7 s resting, for a utilization of
+  /// 0.38 instead of 0.30 (BENCHMARKS.md, "Packing thousands of charts").
+  int hole_charts = 1000;
 };
 
 struct PackResult {
