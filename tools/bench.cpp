@@ -14,6 +14,8 @@
 #include <sstream>
 #include <unordered_map>
 
+#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
+
 #include "common.hpp"
 #include "diskify/error.hpp"
 #include "diskify/metrics.hpp"
@@ -79,6 +81,40 @@ diskify::Soup subdivide(const diskify::Soup& in) {
   return out;
 }
 
+/// `levels` rounds of Loop subdivision (OpenMesh's LoopT, what Debian's
+/// OpenMesh-commandlineSubdivider runs): 4x the faces per level, smoothed. Needs a manifold
+/// triangle mesh; throws diskify::Error naming the first face that is not one.
+diskify::Soup loop_subdivide(const diskify::Soup& in, int levels) {
+  using LoopMesh = diskify::Mesh;
+  LoopMesh mesh;
+  mesh.reserve(in.n_vertices(), 3 * in.n_faces(), in.n_faces());
+  for (const diskify::Vec3& p : in.points) mesh.add_vertex(p);
+  std::vector<LoopMesh::VertexHandle> corners;
+  for (std::size_t f = 0; f < in.n_faces(); ++f) {
+    corners.clear();
+    for (int i = 0; i < in.degree(f); ++i) corners.emplace_back(in.face(f)[i]);
+    if (in.degree(f) != 3 || !mesh.add_face(corners).is_valid())
+      throw diskify::Error(diskify::ErrorCode::invalid_input,
+                           "Loop subdivision needs a manifold triangle mesh; face " +
+                               std::to_string(f) + " is not one (use --subdivision midpoint)");
+  }
+  OpenMesh::Subdivider::Uniform::LoopT<LoopMesh> loop;
+  loop.attach(mesh);
+  loop(static_cast<std::size_t>(levels));
+  loop.detach();
+  diskify::Soup out;
+  out.points.reserve(mesh.n_vertices());
+  for (auto v : mesh.vertices()) {
+    out.points.push_back(mesh.point(v));
+  }
+  for (auto f : mesh.faces()) {
+    std::vector<int> face;
+    for (auto v : mesh.fv_range(f)) face.push_back(v.idx());
+    out.add_face(face);
+  }
+  return out;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -98,6 +134,7 @@ int main(int argc, char** argv) {
   int runs = 5, refine_samples = 5;
   double threshold = -1.0, small_chart = diskify::SegmentOptions{}.small_chart;
   std::vector<int> levels{0};
+  std::string subdivision = "midpoint";
   bool no_uv = false, no_merge = false, keep_squeezed = false;
   std::string max_distortion = "auto";
   std::string seam_weight = "none";
@@ -145,10 +182,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2, 1000))
       ->capture_default_str();
   app.add_option("--subdivide", levels,
-                 "1-to-4 midpoint subdivision levels to run each mesh at, e.g. 0,1,2,3 (x4 faces "
-                 "per level)")
+                 "subdivision levels to run each mesh at, e.g. 0,1,2,3 (x4 faces per level; "
+                 "see --subdivision)")
       ->delimiter(',')
       ->check(CLI::Range(0, 6));
+  app.add_option("--subdivision", subdivision,
+                 "how --subdivide subdivides: midpoint (1-to-4, same shape; any mesh) or loop "
+                 "(Loop's smoothing scheme, OpenMesh's LoopT; manifold triangle meshes only)")
+      ->check(CLI::IsMember({"midpoint", "loop"}))
+      ->capture_default_str();
   app.add_option("--threshold", threshold, "merge threshold (default: the metric's)");
   app.add_option("--small-chart", small_chart, "small-chart merge fraction (0 = off)")
       ->capture_default_str();
@@ -324,7 +366,10 @@ int main(int argc, char** argv) {
                 tools::Stopwatch w(run.seconds, "read");
                 run.soup = diskify::read_soup(file);
               }
-              for (int l = 0; l < level; ++l) run.soup = subdivide(run.soup);
+              if (subdivision == "loop" && level > 0)
+                run.soup = loop_subdivide(run.soup, level);
+              else
+                for (int l = 0; l < level; ++l) run.soup = subdivide(run.soup);
               tools::run_stages(run, mode, co, atlas, !no_uv, {});
               if (!write_dir.empty() && !no_uv) {
                 tools::Stopwatch w(run.seconds, "write");

@@ -494,6 +494,7 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
                   {"utilization", run.packing.utilization},
                   {"texel_scale", run.packing.scale},
                   {"grid_side", run.packing.grid_side},
+                  {"attempts", run.packing.attempts},
                   {"fallback", run.pack_fallback}};
   return j;
 }
