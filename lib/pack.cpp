@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "detail/regions.hpp"
+#include "detail/threads.hpp"
 #include "diskify/error.hpp"
 
 namespace diskify {
@@ -725,6 +727,9 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   if (options.orientations != 1 && options.orientations != 2 && options.orientations != 4)
     throw Error(ErrorCode::invalid_option,
                 "pack orientations must be 1, 2 or 4, got " + std::to_string(options.orientations));
+  if (options.threads < 0)
+    throw Error(ErrorCode::invalid_option,
+                "pack threads must be >= 0, got " + std::to_string(options.threads));
   if (options.hole_charts < 0)
     throw Error(ErrorCode::invalid_option,
                 "pack hole_charts must be >= 0, got " + std::to_string(options.hole_charts));
@@ -796,23 +801,63 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   if (widest > 0.0) upper = std::min(upper, free_side / widest);
   if (!std::isfinite(upper)) upper = longest > 0.0 ? free_side / longest : 1.0;
 
-  Packer packer(charts, columns, r, options.orientations, options.method == PackMethod::skyline,
-                k <= options.hole_charts);
-  std::vector<Placement> best, trial;
-  double best_scale = 0.0;
-  auto fits = [&](double scale) {
-    ++result.attempts;
-    for (const std::vector<int>& order : orders) {
-      if (!packer.run(scale * columns, order, trial)) continue;
-      best.swap(trial);
-      best_scale = scale;
-      return true;
-    }
-    return false;
+  // A scale fits when one of the orders packs. The search below is sequential; with two
+  // threads, each packing runs next to the one the search would need next if this one fits (a
+  // speculation: it is used only if so), so the same scales are tried and the result is the
+  // same for every thread count.
+  const int threads = detail::thread_count(options.threads, 2);
+  std::vector<Packer> packers(
+      static_cast<std::size_t>(threads),
+      Packer(charts, columns, r, options.orientations, options.method == PackMethod::skyline,
+             k <= options.hole_charts));
+  struct Trial {
+    double scale = -1.0;  ///< < 0: none
+    bool fit = false;
+    std::vector<Placement> placements;
   };
-  if (!fits(upper)) {
+  auto evaluate = [&](Packer& packer, Trial& t, double scale) {
+    t.scale = scale;
+    t.fit = false;
+    for (const std::vector<int>& order : orders)
+      if (packer.run(scale * columns, order, t.placements)) {
+        t.fit = true;
+        break;
+      }
+  };
+  Trial now, ahead;  // ahead: the speculative packing, for the next fits() call
+  std::vector<Placement> best;
+  double best_scale = 0.0;
+  // Whether `scale` fits; `next` is the scale the search tries next if it does (< 0: none).
+  auto fits = [&](double scale, double next) {
+    ++result.attempts;
+    if (ahead.scale == scale) {
+      std::swap(now, ahead);
+      ahead.scale = -1.0;
+    } else if (threads > 1 && next > 0.0) {
+      std::exception_ptr error;
+#pragma omp parallel for num_threads(2) schedule(static, 1)
+      for (int i = 0; i < 2; ++i) {
+        try {
+          evaluate(packers[i], i == 0 ? now : ahead, i == 0 ? scale : next);
+        } catch (...) {
+#pragma omp critical(diskify_pack_error)
+          if (!error) error = std::current_exception();
+        }
+      }
+      if (error) std::rethrow_exception(error);
+    } else {
+      evaluate(packers[0], now, scale);
+      ahead.scale = -1.0;
+    }
+    if (now.fit) {
+      best.swap(now.placements);
+      best_scale = scale;
+    }
+    return now.fit;
+  };
+  if (!fits(upper, 0.9 * upper)) {
     double hi = upper, lo = 0.9 * upper;
-    while (!fits(lo)) {
+    while (!fits(lo, lo * 0.7)) {
       hi = lo;
       lo *= 0.7;
       if (result.attempts >= kMaxAttempts / 2)
@@ -825,7 +870,9 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
     }
     while (hi > lo * (1.0 + kScaleTolerance) && result.attempts < kMaxAttempts) {
       const double mid = std::sqrt(lo * hi);
-      if (fits(mid))
+      const bool last =
+          !(hi > mid * (1.0 + kScaleTolerance)) || result.attempts + 1 >= kMaxAttempts;
+      if (fits(mid, last ? -1.0 : std::sqrt(mid * hi)))
         lo = mid;
       else
         hi = mid;

@@ -460,22 +460,35 @@ TEST_CASE("pack: orientation is kept (no mirrored charts)") {
   CHECK(changed == 0);
 }
 
-TEST_CASE("pack: deterministic, bit-identical UVs") {
-  for (PackMethod method : {PackMethod::skyline, PackMethod::horizon}) {
-    Mesh a = spot_charts();
-    Mesh b = a;
-    const auto ra = diskify::pack(a, options_for(method, 1024));
-    const auto rb = diskify::pack(b, options_for(method, 1024));
-    CHECK(std::memcmp(&ra.utilization, &rb.utilization, sizeof(double)) == 0);
-    CHECK(std::memcmp(&ra.scale, &rb.scale, sizeof(double)) == 0);
-    auto ua = diskify::halfedge_uv(a);
-    auto ub = diskify::halfedge_uv(b);
-    int differ = 0;
-    for (FaceHandle f : a.faces())
-      for (HalfedgeHandle h : a.fh_range(f))
-        if (std::memcmp(ua[h].data(), ub[h].data(), 2 * sizeof(double)) != 0) ++differ;
-    CHECK(differ == 0);
-  }
+TEST_CASE("pack: deterministic, bit-identical UVs, for every thread count") {
+  // One thread against two and eight: the search tries the same scales (the second thread
+  // only packs ahead), so the charts land bit for bit in the same places.
+  for (PackMethod method : {PackMethod::skyline, PackMethod::horizon})
+    for (int threads : {1, 2, 8}) {
+      INFO(diskify::to_string(method) << ", threads 1 against " << threads);
+      Mesh a = spot_charts();
+      Mesh b = a;
+      auto oa = options_for(method, 1024);
+      auto ob = oa;
+      oa.threads = 1;
+      ob.threads = threads;
+      const auto ra = diskify::pack(a, oa);
+      const auto rb = diskify::pack(b, ob);
+      CHECK(ra.attempts == rb.attempts);
+      CHECK(std::memcmp(&ra.utilization, &rb.utilization, sizeof(double)) == 0);
+      CHECK(std::memcmp(&ra.scale, &rb.scale, sizeof(double)) == 0);
+      auto ua = diskify::halfedge_uv(a);
+      auto ub = diskify::halfedge_uv(b);
+      int differ = 0;
+      for (FaceHandle f : a.faces())
+        for (HalfedgeHandle h : a.fh_range(f))
+          if (std::memcmp(ua[h].data(), ub[h].data(), 2 * sizeof(double)) != 0) ++differ;
+      CHECK(differ == 0);
+    }
+  Mesh mesh = spot_charts();
+  auto o = options_for(PackMethod::horizon, 1024);
+  o.threads = -1;
+  expect_error([&] { diskify::pack(mesh, o); }, diskify::ErrorCode::invalid_option, "threads");
 }
 
 TEST_CASE("pack: 1280 charts, fast") {

@@ -269,6 +269,7 @@ int main(int argc, char** argv) {
     base_atlas.parameterize.slim_iterations = slim_iterations;
     base_atlas.parameterize.slim_tolerance = slim_tolerance;
     base_atlas.parameterize.threads = threads;
+    base_atlas.pack.threads = threads;
     base_atlas.parameterize.slim_proxy = diskify::parse_slim_proxy(slim_proxy);
     base_atlas.parameterize.slim_solver = diskify::parse_slim_solver(slim_solver);
     base_atlas.parameterize.slim_cg_tolerance = slim_cg_tolerance;

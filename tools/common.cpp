@@ -128,8 +128,8 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
       ->check(cg_tolerance_check())
       ->capture_default_str();
   app.add_option("--threads", a.threads,
-                 "threads that unwrap charts at once (0 = the machine's cores); the output is "
-                 "byte-identical for every count")
+                 "threads that unwrap charts at once, and pack (0 = the machine's cores); the "
+                 "output is byte-identical for every count")
       ->check(CLI::Range(0, 4096))
       ->capture_default_str();
   app.add_option("--slim-tolerance", a.slim_tolerance,
@@ -269,6 +269,7 @@ AtlasOptions atlas_options(const CommonArgs& a) {
   o.pack.method = diskify::parse_pack_method(a.pack);
   o.pack.resolution = a.resolution;
   o.pack.padding = a.padding;
+  o.pack.threads = a.threads;
   return o;
 }
 

@@ -46,6 +46,10 @@ struct PackOptions {
   /// unwelded STL soup of 4520 one-triangle charts, against 0.7 s resting, for a utilization of
   /// 0.38 instead of 0.30 (BENCHMARKS.md, "Packing thousands of charts").
   int hole_charts = 1000;
+  /// skyline / horizon: threads (0 = the machine's cores; at most 2 are used): the search for
+  /// the largest scale packs the next scale it would try, if the current one fits, at the same
+  /// time. The result is the same for every count.
+  int threads = 0;
 };
 
 struct PackResult {
