@@ -239,20 +239,21 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
         side0 = std::move(first0);
         side1 = std::move(first1);
       }
-      std::deque<std::vector<int>> queue;
-      queue.push_back(std::move(side0));
-      queue.push_back(std::move(side1));
+      // Pieces, and whether each is already known to be a disk (both sides of a found split).
+      std::deque<std::pair<std::vector<int>, bool>> queue;
+      queue.emplace_back(std::move(side0), found);
+      queue.emplace_back(std::move(side1), found);
       bool kept = false;
       std::uint64_t refine_seed = base ^ 0xD1B54A32D192ED03ull;
       while (!queue.empty()) {
-        std::vector<int> piece = std::move(queue.front());
+        auto [piece, disk] = std::move(queue.front());
         queue.pop_front();
-        if (!topology.is_disk(piece)) {
+        if (!disk && !topology.is_disk(piece)) {
           refine_seed = refine_seed * 6364136223846793005ull + 1442695040888963407ull;
           const VoronoiResult vr = voronoi->partition(piece, 2, refine_seed, cell_of);
           std::vector<std::vector<int>> cells(static_cast<std::size_t>(vr.cells));
           for (std::size_t j = 0; j < piece.size(); ++j) cells[cell_of[j]].push_back(piece[j]);
-          for (auto& c : cells) queue.push_back(std::move(c));
+          for (auto& c : cells) queue.emplace_back(std::move(c), false);
           continue;
         }
         const int id = kept ? k++ : r;
