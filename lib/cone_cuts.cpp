@@ -92,6 +92,7 @@ ConeCutResult cut_to_cones(Mesh& mesh, const ParameterizeOptions& param,
 
   ParameterizeOptions redo = param;
   redo.warm_start = true;
+  redo.slim_guard = true;  // the slit opens without the map overlapping itself
   std::vector<detail::FaceTerms> terms;
   std::vector<double> weighted, area;
   std::vector<int> faces;

@@ -13,6 +13,7 @@
 #include "diskify/cone_cuts.hpp"
 #include "diskify/cut.hpp"
 #include "diskify/error.hpp"
+#include "diskify/io.hpp"
 #include "diskify/parameterize.hpp"
 #include "diskify/repair.hpp"
 #include "diskify/split_charts.hpp"
@@ -77,6 +78,28 @@ TEST_CASE("cone cuts: a sphere cut to one disk gets branches that lower its dist
   diskify::count_uv_triangles(mesh, counts);
   CHECK(counts.flipped_triangles == 0);
   CHECK(counts.degenerate_triangles == 0);
+}
+
+TEST_CASE("cone cuts: on spot the slits open without the map overlapping itself") {
+  // Each trial starts from the disk's map, the slit's two sides together: slim moves them
+  // apart, then optimizes with every step guarded and the boundary barrier on. Unguarded, the
+  // first branch's map overlapped and was refused (rejected_overlaps 1, no branch).
+  const diskify::Soup soup = diskify::read_soup(std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj");
+  diskify::AtlasOptions options;
+  options.pipeline = diskify::Pipeline::cut;
+  options.parameterize = slim();
+  options.cones.seam_weight = 0.1;
+  diskify::AtlasResult a;
+  diskify::make_atlas(soup, options, a);
+  const diskify::ConeCutResult& r = a.cones;
+  INFO("branches " << r.branches << " of " << r.tried << ", energy " << r.energy_before << " -> "
+                   << r.energy_after);
+  CHECK(r.rejected_overlaps == 0);
+  CHECK(r.branches >= 2);
+  CHECK(r.energy_after < 0.9 * r.energy_before);
+  CHECK(a.overlap_fixes == 0);  // nothing overlapped at the end either
+  CHECK(diskify::validate_disks(a.repaired.mesh).components.size() == 1);
+  CHECK(a.parameterization.flipped_triangles == 0);
 }
 
 TEST_CASE("cone cuts: a branch that does not pay is not kept; a flat disk needs none") {

@@ -45,7 +45,8 @@ struct ConeCutResult {
 /// area-weighted) distorts most at the chart's best scale, the shortest edge path from it to the
 /// disk's boundary, slits the mesh along it (cut_mesh; a path from the boundary keeps the disk a
 /// disk) and unwraps that disk again with `param`, from its current map when param.method is
-/// slim (warm_start: the slit's two sides start together and open up). The branch is kept if
+/// slim (warm_start and slim_guard: the slit's two sides start together and open up, and the
+/// map cannot overlap itself; overlap.hpp still checks it). The branch is kept if
 /// the energy drop exceeds seam_weight x its length and the new map does not overlap itself
 /// where the old one did not (overlap.hpp); otherwise the disk is restored and left as it is
 /// (the first branch refused ends the disk's branching). Deterministic.

@@ -99,7 +99,9 @@ struct ParameterizeOptions {
   /// slim: reject every line-search step that would make the chart's boundary fold at a vertex
   /// or cross itself, so the map stays a bijection (its start is one). Costs distortion where
   /// the unguarded optimum overlaps; split_charts and the cut pipeline use it only for charts
-  /// whose unguarded map overlaps (overlap.hpp).
+  /// whose unguarded map overlaps (overlap.hpp), and cut_to_cones for its trials. Guarded
+  /// charts also minimize a boundary barrier (Smith & Schaefer 2015) that keeps boundary parts
+  /// apart, and a start whose boundary points coincide (a slit's two sides) is moved apart first.
   bool slim_guard = false;
   /// slim: start from the chart's current UVs (halfedge_uv, e.g. an earlier map of the same
   /// faces before a slit) when every one of its triangles has positive UV area, instead of the

@@ -42,10 +42,16 @@
 /// condition holds. Every accepted point has every triangle positive: no flip, ever.
 /// Stops after options.slim_iterations iterations or when an iteration lowers the energy by less
 /// than options.slim_tolerance of it.
+///
+/// Guarded charts (options.slim_guard: every accepted step keeps the boundary simple) also
+/// minimize Smith & Schaefer's boundary barrier (section 5 of the same paper; class Barrier), so
+/// that boundary parts are pushed apart before the guard would have to stop them. A start whose
+/// boundary points coincide (the two sides of a slit) is first moved a little apart.
 
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -393,6 +399,213 @@ class OverlapGuard {
   std::vector<int> cell_start_, cell_items_;
 };
 
+/// Smith & Schaefer's boundary barrier (2015, section 5), for guarded charts: every boundary
+/// vertex closer than eps to a boundary edge that is not its own or a neighbour's adds
+/// w (eps / d - 1)^2, which grows without bound as the two meet. With it, the steps of a
+/// guarded chart push boundary parts apart before they touch instead of being halved until they
+/// stall (a slit's two sides, which start together). The guard still rejects any step that
+/// would cross: the barrier only shapes the directions and the line search's energy.
+class Barrier {
+ public:
+  /// Pairs closer than `reach` times eps along the boundary (its 3D length) are neighbours, which
+  /// may come as close in UV as they are in 3D, and do not count, unless both are marked in
+  /// `slit` (the two sides of a slit, which start together).
+  Barrier(const Chart& c, double eps, double weight, double reach, std::vector<char> slit)
+      : c_(c),
+        eps_(eps),
+        w_(weight),
+        reach_(reach * eps),
+        arc_(static_cast<std::size_t>(c.nb), 0.0),
+        slit_(std::move(slit)) {
+    slit_.resize(static_cast<std::size_t>(c.nb), 0);
+    for (int i = 1; i < c.nb; ++i) arc_[i] = arc_[i - 1] + c.boundary_length[i - 1];
+    loop_ = c.nb > 0 ? arc_[c.nb - 1] + c.boundary_length[c.nb - 1] : 0.0;
+  }
+
+  /// The barrier at x (+inf if a vertex lies on an edge); keeps the pairs for add_gradient.
+  double energy(const Eigen::VectorXd& x) {
+    find_pairs(x);
+    double e = 0.0;
+    for (const Pair& p : pairs_) {
+      if (!(p.d > 0.0)) return std::numeric_limits<double>::infinity();
+      const double f = p.eps / p.d - 1.0;
+      e += w_ * f * f;
+    }
+    return e;
+  }
+
+  /// Adds the gradient of the barrier at x (the point of the last energy() call) to g.
+  void add_gradient(Eigen::VectorXd& g) const {
+    for (const Pair& p : pairs_) {
+      const double f = p.eps / p.d - 1.0;
+      const Vec2 dp = (2.0 * w_ * f * (-p.eps / (p.d * p.d))) * p.normal;  // dE / d(vertex)
+      g[2 * p.v] += dp[0];
+      g[2 * p.v + 1] += dp[1];
+      const int a = p.seg, b = (p.seg + 1) % c_.nb;
+      g[2 * a] -= (1.0 - p.s) * dp[0];
+      g[2 * a + 1] -= (1.0 - p.s) * dp[1];
+      g[2 * b] -= p.s * dp[0];
+      g[2 * b + 1] -= p.s * dp[1];
+    }
+  }
+
+  /// Adds the barrier's Gauss-Newton curvature 2 w (eps / d^2)^2, spread over the pair's
+  /// vertices like its gradient, to the diagonal of the proxy (`per_vertex` entries per vertex:
+  /// 1 for the isotropic proxy, 2 for the full one), at the point of the last energy() call.
+  void add_to_diagonal(SparseMatrix& m, const std::vector<int>& diagonal_pos,
+                       int per_vertex) const {
+    double* value = m.valuePtr();
+    auto add = [&](int v, double k) {
+      for (int i = 0; i < per_vertex; ++i) value[diagonal_pos[per_vertex * v + i]] += k;
+    };
+    for (const Pair& p : pairs_) {
+      const double slope = p.eps / (p.d * p.d), k = 2.0 * w_ * slope * slope;
+      add(p.v, k);
+      add(p.seg, k * (1.0 - p.s) * (1.0 - p.s));
+      add((p.seg + 1) % c_.nb, k * p.s * p.s);
+    }
+  }
+
+ private:
+  struct Pair {
+    int v, seg;   ///< boundary vertex, boundary edge seg -> seg + 1
+    double s, d;  ///< closest point's parameter on the edge, and the distance
+    double eps;   ///< the pair's reach
+    Vec2 normal;  ///< unit vector from the closest point to the vertex
+  };
+
+  /// Every (vertex, edge) pair closer than eps, by a grid of cells at least eps wide over the
+  /// boundary: each edge is listed in the cells its eps-grown bounding box meets.
+  void find_pairs(const Eigen::VectorXd& x) {
+    const int nb = c_.nb;
+    pairs_.clear();
+    if (nb < 5) return;  // every pair is a vertex's own edge or a neighbour's
+    auto point = [&](int v) { return Vec2(x[2 * v], x[2 * v + 1]); };
+    double x0 = std::numeric_limits<double>::infinity(), y0 = x0, length = 0.0;
+    for (int i = 0; i < nb; ++i) {
+      x0 = std::min(x0, x[2 * i]);
+      y0 = std::min(y0, x[2 * i + 1]);
+      length += (point((i + 1) % nb) - point(i)).norm();
+    }
+    const double reach = std::max(eps_, 2.0 * eps_);  // the largest pair distance
+    const double cell = std::max(reach, length / nb);
+    auto index = [&](double v, double origin) {
+      return static_cast<std::int64_t>(std::floor((v - origin) / cell)) + 1;
+    };
+    constexpr std::int64_t kRow = std::int64_t(1) << 31;
+    cells_.clear();
+    for (int j = 0; j < nb; ++j) {
+      const Vec2 a = point(j), b = point((j + 1) % nb);
+      const std::int64_t i0 = index(std::min(a[0], b[0]) - reach, x0);
+      const std::int64_t i1 = index(std::max(a[0], b[0]) + reach, x0);
+      const std::int64_t k0 = index(std::min(a[1], b[1]) - reach, y0);
+      const std::int64_t k1 = index(std::max(a[1], b[1]) + reach, y0);
+      for (std::int64_t i = i0; i <= i1; ++i)
+        for (std::int64_t k = k0; k <= k1; ++k) cells_.emplace_back(i * kRow + k, j);
+    }
+    std::sort(cells_.begin(), cells_.end());
+    for (int v = 0; v < nb; ++v) {
+      const Vec2 p = point(v);
+      const std::int64_t key = index(p[0], x0) * kRow + index(p[1], y0);
+      auto it = std::lower_bound(cells_.begin(), cells_.end(), std::make_pair(key, -1));
+      for (; it != cells_.end() && it->first == key; ++it) {
+        const int j = it->second;
+        const int gap = ((v - j) % nb + nb) % nb;  // v - j along the loop
+        if (gap <= 2 || gap >= nb - 1) continue;   // j - 1 .. j + 2: its own or a neighbour's
+
+        const Vec2 a = point(j), b = point((j + 1) % nb), e = b - a;
+        const double len2 = e.sqrnorm();
+        const double t = len2 > 0.0 ? std::clamp(((p - a) | e) / len2, 0.0, 1.0) : 0.0;
+        const Vec2 q = a + t * e, r = p - q;
+        const double d = r.norm();
+        // The two sides of a slit repel from further, and even when close along the boundary;
+        // other pairs close along it are neighbours, which do not count.
+        const bool sides = slit_[v] && (slit_[j] || slit_[(j + 1) % nb]);
+        const double eps = sides ? 2.0 * eps_ : eps_;
+        if (!(d < eps)) continue;
+        const double arc = std::min(along(v, j), along(v, (j + 1) % nb));
+        if (arc < reach_ && !sides) continue;
+        pairs_.push_back({v, j, t, d, eps, d > 0.0 ? Vec2(r / d) : Vec2(0.0, 0.0)});
+      }
+    }
+  }
+
+  /// The shorter 3D boundary length between boundary vertices a and b.
+  double along(int a, int b) const {
+    const double d = std::abs(arc_[a] - arc_[b]);
+    return std::min(d, loop_ - d);
+  }
+
+  const Chart& c_;
+  double eps_, w_, reach_;
+  std::vector<double> arc_;  ///< 3D boundary length from vertex 0 to each boundary vertex
+  double loop_ = 0.0;        ///< the whole boundary's 3D length
+  std::vector<char> slit_;   ///< per boundary vertex: on a slit's side
+  std::vector<Pair> pairs_;
+  std::vector<std::pair<std::int64_t, int>> cells_;  ///< (cell, edge), sorted
+};
+
+/// A start whose boundary points coincide (a warm start after a slit: its two sides start at
+/// the same UVs) cannot be guarded. This moves each such point a little into its own
+/// triangles (1% of its shortest edge, toward the mean of its neighbours, at most half way to
+/// collapsing a triangle), so the two sides of the slit separate. False, with x unchanged, if
+/// no point coincides or a triangle would not stay positive. `moves` marks the points moved.
+bool separate_coincident_boundary(const Chart& c, Eigen::VectorXd& x, std::vector<char>& moves) {
+  const int nb = c.nb;
+  std::vector<std::pair<std::pair<double, double>, int>> at(static_cast<std::size_t>(nb));
+  for (int i = 0; i < nb; ++i) at[i] = {{x[2 * i], x[2 * i + 1]}, i};
+  std::sort(at.begin(), at.end());
+  moves.assign(static_cast<std::size_t>(nb), 0);
+  bool any = false;
+  for (int i = 0; i + 1 < nb; ++i)
+    if (at[i].first == at[i + 1].first) moves[at[i].second] = moves[at[i + 1].second] = any = true;
+  if (!any) return false;
+  auto point = [&](int v) { return Vec2(x[2 * v], x[2 * v + 1]); };
+  std::vector<Vec2> toward(static_cast<std::size_t>(nb), Vec2(0, 0));
+  std::vector<double> shortest(static_cast<std::size_t>(nb),
+                               std::numeric_limits<double>::infinity());
+  for (const auto& t : c.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int v = t[k];
+      if (v >= nb || !moves[v]) continue;
+      for (int other : {t[(k + 1) % 3], t[(k + 2) % 3]}) {
+        const Vec2 e = point(other) - point(v);
+        const double len = e.norm();
+        if (len > 0.0) {
+          toward[v] += e / len;
+          shortest[v] = std::min(shortest[v], len);
+        }
+      }
+    }
+  // The largest fraction of each displacement before one of the point's triangles collapses
+  // (its doubled area is linear in the point's motion).
+  std::vector<Vec2> step(static_cast<std::size_t>(nb), Vec2(0, 0));
+  for (int v = 0; v < nb; ++v)
+    if (moves[v] && toward[v].norm() > 0.0 && std::isfinite(shortest[v]))
+      step[v] = (0.01 * shortest[v] / toward[v].norm()) * toward[v];
+  std::vector<double> fraction(static_cast<std::size_t>(nb), 1.0);
+  for (const auto& t : c.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int v = t[k];
+      if (v >= nb || !moves[v]) continue;
+      const Vec2 a = point(t[(k + 1) % 3]) - point(v), b = point(t[(k + 2) % 3]) - point(v);
+      const double area = cross(a, b), rate = cross(step[v], b) + cross(a, step[v]);
+      if (rate > 0.0 && area > 0.0) fraction[v] = std::min(fraction[v], 0.5 * area / rate);
+    }
+  const Eigen::VectorXd before = x;
+  for (int v = 0; v < nb; ++v)
+    if (moves[v]) {
+      x[2 * v] += fraction[v] * step[v][0];
+      x[2 * v + 1] += fraction[v] * step[v][1];
+    }
+  for (const auto& t : c.triangles)  // neighbours that both moved: check the result
+    if (!(cross(point(t[1]) - point(t[0]), point(t[2]) - point(t[0])) > 0.0)) {
+      x = before;
+      return false;
+    }
+  return true;
+}
+
 }  // namespace
 
 bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
@@ -424,8 +637,38 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
   stats.energy_start += e;
   stats.area += total_area;
   OverlapGuard guard(c);
-  // A start that already touches itself (coincident boundary points) cannot be guarded.
-  const bool can_guard = options.slim_guard && guard.ok(x);
+  // A start that already touches itself cannot be guarded; one whose boundary points coincide
+  // (the sides of a slit) can once they are moved apart.
+  bool can_guard = options.slim_guard && guard.ok(x);
+  std::vector<char> slit;  // boundary points that started together with another
+  if (options.slim_guard && !can_guard && separate_coincident_boundary(c, x, slit)) {
+    e = problem.energy(x);
+    can_guard = std::isfinite(e) && guard.ok(x);
+    if (!std::isfinite(e)) return true;  // cannot happen: every triangle was checked positive
+  }
+  // Guarded charts also get the boundary barrier, reaching one mean boundary edge (3D length:
+  // the map is scaled to the chart's area), weighted by the mean triangle's area.
+  double mean_edge = 0.0;
+  for (double l : c.boundary_length) mean_edge += l;
+  mean_edge /= static_cast<double>(std::max<std::size_t>(1, c.boundary_length.size()));
+  Barrier barrier(c, 0.5 * mean_edge, total_area / static_cast<double>(c.triangles.size()), 4.0,
+                  slit);
+  const bool barrier_on = can_guard && mean_edge > 0.0 && std::isfinite(mean_edge);
+  // The energy minimized: the chart's, plus the barrier's when it is on (then its pairs are
+  // those of the last point given here, which gradient() and the proxy use).
+  auto total_energy = [&](const Eigen::VectorXd& y) {
+    double v = problem.energy(y);
+    if (barrier_on && std::isfinite(v)) v += barrier.energy(y);
+    return v;
+  };
+  auto total_gradient = [&](const Eigen::VectorXd& y, Eigen::VectorXd& out) {
+    problem.gradient(y, out);
+    if (barrier_on) barrier.add_gradient(out);
+  };
+  if (barrier_on) {
+    e = total_energy(x);
+    if (!std::isfinite(e)) return true;  // a vertex on an edge: the guard would have failed
+  }
 
   const int max_it = options.slim_iterations, refresh = options.slim_refresh,
             memory = options.slim_memory;
@@ -510,7 +753,8 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
   // Minimizes from x (energy e); with `guarded`, every accepted point keeps the boundary simple.
   // Returns false if a factorization fails.
   auto minimize = [&](bool guarded) {
-    problem.gradient(x, g);
+    if (barrier_on) total_energy(x);  // the pairs at x
+    total_gradient(x, g);
     int stored = 0, newest = -1;  // ring buffer of (s, y) pairs
     for (int it = 0; it < max_it; ++it) {
       if (it % refresh == 0) {
@@ -518,6 +762,8 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
           problem.assemble_isotropic_proxy(x);
         else
           problem.assemble_proxy(x);
+        if (barrier_on)
+          barrier.add_to_diagonal(iso ? s.isotropic : s.system, s.diagonal_pos, iso ? 1 : 2);
         if (!prepare()) return false;
       }
       // L-BFGS two-loop recursion with the factored proxy as the initial inverse Hessian.
@@ -549,13 +795,13 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
       int h = 0;
       for (; h <= kSlimMaxHalvings; ++h, step *= 0.5) {
         trial = x + step * d;
-        trial_energy = problem.energy(trial);
+        trial_energy = total_energy(trial);
         if (trial_energy <= e + kArmijo * step * slope && (!guarded || guard.ok(trial))) break;
         trial_energy = std::numeric_limits<double>::infinity();
       }
       stats.halvings += static_cast<std::size_t>(h);
       if (!(trial_energy < e)) break;  // no decrease along the direction: converged
-      problem.gradient(trial, g_new);
+      total_gradient(trial, g_new);
       if (m > 0) {
         const int slot = (newest + 1) % m;
         s.history_s[slot] = trial - x;
@@ -579,7 +825,7 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
   if (!minimize(can_guard)) return false;
   if (can_guard) ++stats.guarded;
   for (int i = 0; i < n; ++i) uv[i] = Vec2(x[2 * i], x[2 * i + 1]);
-  stats.energy_end += e;
+  stats.energy_end += barrier_on ? problem.energy(x) : e;
   return true;
 }
 
