@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 """A triangle soup with mixed winding, as STL exporters write them (BENCHMARKS.md, issue 13).
 
-usage: mixed-winding-soup.py INPUT OUT.stl P SEED
+usage: mixed-winding-soup.py INPUT OUT.stl P SEED [JITTER]
 
 Writes INPUT's triangles as ASCII STL, each facet's winding reversed ((a, b, c) -> (a, c, b))
 with probability P, drawn from Python's random.Random(SEED) (so P = 0 writes the unmodified
 soup). Reads OFF, OBJ (v and f lines) and ASCII STL; polygons are fan-triangulated; coordinates
 are written as Python's shortest round-trip repr, so the STL reader welds exactly the vertices
-the input shares."""
+the input shares. With JITTER > 0, every corner's coordinates are multiplied by 1 + JITTER u
+(u uniform in [0, 1), drawn per corner after the winding draws), so no two facets share a vertex:
+an unwelded soup of one-triangle charts (BENCHMARKS.md, "Packing thousands of charts")."""
 import random, sys
 
 def read(path):
@@ -37,6 +39,7 @@ def read(path):
 
 pts, faces = read(sys.argv[1])
 p, rng = float(sys.argv[3]), random.Random(int(sys.argv[4]))
+jitter = float(sys.argv[5]) if len(sys.argv) > 5 else 0.0
 out = ['solid soup']
 flipped = 0
 for f in faces:
@@ -45,7 +48,10 @@ for f in faces:
         if rng.random() < p:
             t = [t[0], t[2], t[1]]; flipped += 1
         out.append(' facet normal 0 0 0\n  outer loop')
-        for v in t: out.append('   vertex ' + ' '.join(repr(float(x)) for x in pts[v]))
+        for v in t:
+            xyz = [float(x) for x in pts[v]]
+            if jitter > 0.0: xyz = [x * (1.0 + jitter * rng.random()) for x in xyz]
+            out.append('   vertex ' + ' '.join(repr(x) for x in xyz))
         out.append('  endloop\n endfacet')
 out.append('endsolid soup')
 open(sys.argv[2], 'w').write('\n'.join(out) + '\n')

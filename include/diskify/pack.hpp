@@ -42,8 +42,8 @@ struct PackOptions {
                           ///< rectangle: 1 (none), 2 (also 90 degrees) or 4 (0, 90, 180, 270)
   /// horizon: up to this many charts (>= 0), small charts also drop into the holes under bigger
   /// ones; above, every outline rests on the ones below it. Searching the holes costs about
-  /// charts x texel columns x chart width x holes per column per packing tried: 35 s for an
-  /// unwelded STL soup of 4520 one-triangle charts, against 0.7 s resting, for a utilization of
+  /// charts x texel columns x chart width x holes per column per packing tried: 35-48 s for an
+  /// unwelded STL soup of 4520 one-triangle charts, against 0.55 s resting, for a utilization of
   /// 0.38 instead of 0.30 (BENCHMARKS.md, "Packing thousands of charts").
   int hole_charts = 1000;
   /// skyline / horizon: threads (0 = the machine's cores; at most 2 are used): the search for
