@@ -155,7 +155,23 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
           result.parameterization = result.squeeze.parameterization;
         }
       }
+      // One disk per component cannot be split: a disk whose map overlaps itself is unwrapped
+      // again without overlap; before the cone branches, so that their trials start from a
+      // bijection and stay one (guarded), and after them for any that did not.
+      auto fix_overlaps = [&]() {
+        std::vector<int> overlapping;
+        for (const ChartOverlap& o : find_chart_overlaps(mesh)) overlapping.push_back(o.region);
+        if (overlapping.empty()) return;
+        ParameterizeResult redo;
+        result.overlap_fixes +=
+            unwrap_without_overlap(mesh, options.parameterize, overlapping, redo);
+        optimize += redo.optimize_seconds;
+        result.parameterization.slim_guarded += redo.slim_guarded;
+        add_slim_work(result.parameterization, redo);
+        count_uv_triangles(mesh, result.parameterization);  // the final UVs' counts
+      };
       if (std::isfinite(options.cones.seam_weight)) {
+        fix_overlaps();
         result.cones = cut_to_cones(mesh, options.parameterize, options.cones);
         const ParameterizeResult& p = result.cones.parameterization;
         optimize += p.optimize_seconds;
@@ -163,19 +179,7 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
         result.parameterization.fallbacks += p.fallbacks;
         if (result.cones.branches > 0) count_uv_triangles(mesh, result.parameterization);
       }
-      // One disk per component cannot be split: a disk whose map overlaps itself is unwrapped
-      // again without overlap.
-      std::vector<int> overlapping;
-      for (const ChartOverlap& o : find_chart_overlaps(mesh)) overlapping.push_back(o.region);
-      if (!overlapping.empty()) {
-        ParameterizeResult redo;
-        result.overlap_fixes =
-            unwrap_without_overlap(mesh, options.parameterize, overlapping, redo);
-        optimize += redo.optimize_seconds;
-        result.parameterization.slim_guarded += redo.slim_guarded;
-        add_slim_work(result.parameterization, redo);
-        count_uv_triangles(mesh, result.parameterization);  // the final UVs' counts
-      }
+      fix_overlaps();
     }
     // Last: no zero-area UV triangle on a triangle with 3D area, in either pipeline, whatever
     // the method and the squeeze rounds left (zero_area.hpp).
