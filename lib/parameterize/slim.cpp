@@ -83,6 +83,14 @@ constexpr int kSlimCgMaxIterations = 200;
 constexpr int kSlimAmgRebuild = 16;
 /// A boundary vertex whose UV angles sum past 2 pi minus this folds the boundary.
 constexpr double kFoldSlack = 1e-9;
+/// The boundary barrier's reach, in mean boundary edges (3D): boundary parts closer than this
+/// repel (one mean edge kept beetle's and fertility's wiggly boundaries apart: worse maps).
+constexpr double kBarrierReach = 0.5;
+/// Pairs closer than this many barrier reaches along the boundary are neighbours (they may be
+/// as close in UV as in 3D) and do not repel, unless both are on the sides of a slit.
+constexpr double kBarrierNeighbours = 4.0;
+/// The two sides of a slit repel from this many barrier reaches.
+constexpr double kBarrierSlitReach = 2.0;
 
 double cross(const Vec2& a, const Vec2& b) {
   return a[0] * b[1] - a[1] * b[0];
@@ -487,8 +495,13 @@ class Barrier {
       y0 = std::min(y0, x[2 * i + 1]);
       length += (point((i + 1) % nb) - point(i)).norm();
     }
-    const double reach = std::max(eps_, 2.0 * eps_);  // the largest pair distance
-    const double cell = std::max(reach, length / nb);
+    // Cells at least the largest pair distance wide, and wide enough that no edge spans more
+    // than about 16 of them along an axis (a cell then lists a bounded number of edges).
+    const double radius = kBarrierSlitReach * eps_;
+    double longest = 0.0;
+    for (int i = 0; i < nb; ++i)
+      longest = std::max(longest, (point((i + 1) % nb) - point(i)).norm());
+    const double cell = std::max({radius, length / nb, longest / 16.0});
     auto index = [&](double v, double origin) {
       return static_cast<std::int64_t>(std::floor((v - origin) / cell)) + 1;
     };
@@ -496,10 +509,10 @@ class Barrier {
     cells_.clear();
     for (int j = 0; j < nb; ++j) {
       const Vec2 a = point(j), b = point((j + 1) % nb);
-      const std::int64_t i0 = index(std::min(a[0], b[0]) - reach, x0);
-      const std::int64_t i1 = index(std::max(a[0], b[0]) + reach, x0);
-      const std::int64_t k0 = index(std::min(a[1], b[1]) - reach, y0);
-      const std::int64_t k1 = index(std::max(a[1], b[1]) + reach, y0);
+      const std::int64_t i0 = index(std::min(a[0], b[0]) - radius, x0);
+      const std::int64_t i1 = index(std::max(a[0], b[0]) + radius, x0);
+      const std::int64_t k0 = index(std::min(a[1], b[1]) - radius, y0);
+      const std::int64_t k1 = index(std::max(a[1], b[1]) + radius, y0);
       for (std::int64_t i = i0; i <= i1; ++i)
         for (std::int64_t k = k0; k <= k1; ++k) cells_.emplace_back(i * kRow + k, j);
     }
@@ -512,7 +525,6 @@ class Barrier {
         const int j = it->second;
         const int gap = ((v - j) % nb + nb) % nb;  // v - j along the loop
         if (gap <= 2 || gap >= nb - 1) continue;   // j - 1 .. j + 2: its own or a neighbour's
-
         const Vec2 a = point(j), b = point((j + 1) % nb), e = b - a;
         const double len2 = e.sqrnorm();
         const double t = len2 > 0.0 ? std::clamp(((p - a) | e) / len2, 0.0, 1.0) : 0.0;
@@ -521,7 +533,7 @@ class Barrier {
         // The two sides of a slit repel from further, and even when close along the boundary;
         // other pairs close along it are neighbours, which do not count.
         const bool sides = slit_[v] && (slit_[j] || slit_[(j + 1) % nb]);
-        const double eps = sides ? 2.0 * eps_ : eps_;
+        const double eps = sides ? kBarrierSlitReach * eps_ : eps_;
         if (!(d < eps)) continue;
         const double arc = std::min(along(v, j), along(v, (j + 1) % nb));
         if (arc < reach_ && !sides) continue;
@@ -646,13 +658,13 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
     can_guard = std::isfinite(e) && guard.ok(x);
     if (!std::isfinite(e)) return true;  // cannot happen: every triangle was checked positive
   }
-  // Guarded charts also get the boundary barrier, reaching one mean boundary edge (3D length:
-  // the map is scaled to the chart's area), weighted by the mean triangle's area.
+  // Guarded charts also get the boundary barrier, reaching kBarrierReach mean boundary edges
+  // (3D lengths: the map is scaled to the chart's area), weighted by the mean triangle's area.
   double mean_edge = 0.0;
   for (double l : c.boundary_length) mean_edge += l;
   mean_edge /= static_cast<double>(std::max<std::size_t>(1, c.boundary_length.size()));
-  Barrier barrier(c, 0.5 * mean_edge, total_area / static_cast<double>(c.triangles.size()), 4.0,
-                  slit);
+  Barrier barrier(c, kBarrierReach * mean_edge,
+                  total_area / static_cast<double>(c.triangles.size()), kBarrierNeighbours, slit);
   const bool barrier_on = can_guard && mean_edge > 0.0 && std::isfinite(mean_edge);
   // The energy minimized: the chart's, plus the barrier's when it is on (then its pairs are
   // those of the last point given here, which gradient() and the proxy use).
