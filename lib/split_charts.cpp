@@ -149,6 +149,22 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
     std::vector<Flagged> flagged;
     std::vector<ChartOverlap> overlaps;
     if (options.split_overlaps) overlaps = find_chart_overlaps(mesh, &check);
+    // An overlapping chart within the distortion bound is first unwrapped again without
+    // overlap (guarded, with the boundary barrier); it is split only if that map still fails.
+    if (!overlaps.empty() && param.method == ParamMethod::slim) {
+      std::vector<int> within;
+      for (const ChartOverlap& ov : overlaps) {
+        const int r = ov.region;
+        const ChartMeasure m = measure_chart(mesh, uv, groups.faces.data() + groups.start[r],
+                                             groups.start[r + 1] - groups.start[r], options, terms);
+        if (m.distortion() <= options.max_distortion) within.push_back(r);
+      }
+      if (!within.empty()) {
+        result.guarded_overlaps +=
+            unwrap_without_overlap(mesh, param, within, result.parameterization);
+        overlaps = find_chart_overlaps(mesh, &check);
+      }
+    }
     std::size_t o = 0;
     std::vector<int> sorted = check;
     std::sort(sorted.begin(), sorted.end());

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "diskify/atlas.hpp"
+#include "diskify/io.hpp"
 #include "diskify/overlap.hpp"
 #include "diskify/parameterize.hpp"
 #include "diskify/repair.hpp"
@@ -193,6 +194,25 @@ TEST_CASE("split_charts: every chart under the bound, every chart a disk, no ove
   diskify::parameterize(again, param);
   const diskify::SplitChartsResult none = diskify::split_charts(again, param, {});
   CHECK(none.charts == before.size());
+}
+
+TEST_CASE("split_charts: an overlapping chart within the bound is unwrapped guarded, not split") {
+  // spot's default atlas: one chart's slim map overlaps itself at a distortion under the bound.
+  // It used to be split (7 charts); unwrapped again guarded, it stays one chart (6).
+  const diskify::Soup soup = diskify::read_soup(std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj");
+  diskify::AtlasOptions options;  // what diskify-segment runs by default
+  options.parameterize.method = diskify::ParamMethod::slim;
+  options.split.max_distortion = 0.25;
+  diskify::AtlasResult a;
+  diskify::make_atlas(soup, options, a);
+  INFO("charts " << a.split.charts << ", guarded " << a.split.guarded_overlaps
+                 << ", overlap splits " << a.split.overlap_splits);
+  CHECK(a.split.guarded_overlaps >= 1);
+  CHECK(a.split.overlap_splits == 0);
+  CHECK(a.split.remaining_overlaps == 0);
+  CHECK(a.split.max_chart_distortion <= 0.25);
+  CHECK(diskify::find_chart_overlaps(a.repaired.mesh).empty());
+  CHECK(a.parameterization.flipped_triangles == 0);
 }
 
 TEST_CASE("slim atlas: the same seed gives the same UVs, bit for bit") {

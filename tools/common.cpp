@@ -476,6 +476,7 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
                 {"remaining_overlaps", sp.remaining_overlaps},
                 {"remaining_squeezed", sp.remaining_squeezed},
                 {"overlap_fallbacks", sp.overlap_fallbacks},
+                {"guarded_overlaps", sp.guarded_overlaps},
                 {"max_chart_distortion", finite(sp.max_chart_distortion)},
                 {"mean_chart_distortion", finite(sp.mean_chart_distortion)}};
   j["squeeze"] = {{"squeezed_charts", run.squeeze.squeezed_charts},

@@ -49,6 +49,9 @@ struct SplitChartsResult {
   /// Overlapping charts that could not be split away, unwrapped again without overlap
   /// (unwrap_without_overlap), so that no chart overlaps at the end.
   std::size_t overlap_fallbacks = 0;
+  /// Overlapping charts within the bound unwrapped again without overlap instead of being split
+  /// (split only if that map still overlaps or exceeds the bound).
+  std::size_t guarded_overlaps = 0;
   double max_chart_distortion = 0.0;   ///< over the final charts
   double mean_chart_distortion = 0.0;  ///< area-weighted, over the final charts
   /// Totals over every unwrap the rounds made (its charts count the charts unwrapped again).
@@ -67,17 +70,17 @@ std::size_t unwrap_without_overlap(Mesh& mesh, const ParameterizeOptions& param,
 std::vector<double> chart_distortions(Mesh& mesh);
 
 /// For a mesh whose regions (face_region, ids 0..k-1, every region a disk) were unwrapped with
-/// `param`: repeats, up to options.max_rounds, (1) flag the charts over the distortion bound,
-/// overlapping or squeezed (each with a seed face: the most distorted face, a face at the
-/// overlap, the most squeezed face), (2) split each flagged chart in two: its boundary loop is
-/// cut into two arcs of equal length at the boundary point nearest the seed and at the opposite
-/// point, every face goes to the nearer arc (a farthest-point Voronoi split if that leaves a side
-/// empty), and pieces that are not disks are refined into disks (Algorithm 1); the first piece
-/// keeps the chart's id, the others get new ids k, k+1, ...; (3) unwrap only the new charts
-/// (parameterize_regions). Charts that still overlap at the end are unwrapped again by
-/// unwrap_without_overlap. Every region
-/// is a disk throughout; deterministic for a given seed. Throws Error(invalid_option) for
-/// options out of range.
+/// `param`: repeats, up to options.max_rounds, (0) with slim, unwrap the overlapping charts that
+/// are within the distortion bound again without overlap (unwrap_without_overlap), (1) flag the
+/// charts over the distortion bound, overlapping or squeezed (each with a seed face: the most
+/// distorted face, a face at the overlap, the most squeezed face), (2) split each flagged chart in
+/// two: its boundary loop is cut into two arcs of equal length at the boundary point nearest the
+/// seed and at the opposite point, every face goes to the nearer arc (a farthest-point Voronoi
+/// split if that leaves a side empty), and pieces that are not disks are refined into disks
+/// (Algorithm 1); the first piece keeps the chart's id, the others get new ids k, k+1, ...; (3)
+/// unwrap only the new charts (parameterize_regions). Charts that still overlap at the end are
+/// unwrapped again by unwrap_without_overlap. Every region is a disk throughout; deterministic for
+/// a given seed. Throws Error(invalid_option) for options out of range.
 SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
                                const SplitChartsOptions& options = {});
 
