@@ -802,9 +802,9 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   if (!std::isfinite(upper)) upper = longest > 0.0 ? free_side / longest : 1.0;
 
   // A scale fits when one of the orders packs. The search below is sequential; with two
-  // threads, each packing runs next to the one the search would need next if this one fits (a
-  // speculation: it is used only if so), so the same scales are tried and the result is the
-  // same for every thread count.
+  // threads, each packing runs next to the one the search will likely try next (a
+  // speculation: it is used only if that scale is the next one asked for), so the same scales
+  // are tried and the result is the same for every thread count.
   const int threads = detail::thread_count(options.threads, 2);
   std::vector<Packer> packers(
       static_cast<std::size_t>(threads),
@@ -827,24 +827,25 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   Trial now, ahead;  // ahead: the speculative packing, for the next fits() call
   std::vector<Placement> best;
   double best_scale = 0.0;
-  // Whether `scale` fits; `next` is the scale the search tries next if it does (< 0: none).
+  // Whether `scale` fits; `next` is the scale the search will likely try next (< 0: none):
+  // while nothing fits, the next smaller one; in the bisection, the one above if this fits.
   auto fits = [&](double scale, double next) {
     ++result.attempts;
     if (ahead.scale == scale) {
       std::swap(now, ahead);
       ahead.scale = -1.0;
     } else if (threads > 1 && next > 0.0) {
-      std::exception_ptr error;
+      std::exception_ptr error[2];  // the current scale's first, as one thread would throw it
 #pragma omp parallel for num_threads(2) schedule(static, 1)
       for (int i = 0; i < 2; ++i) {
         try {
           evaluate(packers[i], i == 0 ? now : ahead, i == 0 ? scale : next);
         } catch (...) {
-#pragma omp critical(diskify_pack_error)
-          if (!error) error = std::current_exception();
+          error[i] = std::current_exception();
         }
       }
-      if (error) std::rethrow_exception(error);
+      for (const std::exception_ptr& e : error)
+        if (e) std::rethrow_exception(e);
     } else {
       evaluate(packers[0], now, scale);
       ahead.scale = -1.0;

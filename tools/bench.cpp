@@ -85,11 +85,10 @@ diskify::Soup subdivide(const diskify::Soup& in) {
 /// OpenMesh-commandlineSubdivider runs): 4x the faces per level, smoothed. Needs a manifold
 /// triangle mesh; throws diskify::Error naming the first face that is not one.
 diskify::Soup loop_subdivide(const diskify::Soup& in, int levels) {
-  using LoopMesh = diskify::Mesh;
-  LoopMesh mesh;
+  diskify::Mesh mesh;
   mesh.reserve(in.n_vertices(), 3 * in.n_faces(), in.n_faces());
   for (const diskify::Vec3& p : in.points) mesh.add_vertex(p);
-  std::vector<LoopMesh::VertexHandle> corners;
+  std::vector<OpenMesh::VertexHandle> corners;
   for (std::size_t f = 0; f < in.n_faces(); ++f) {
     corners.clear();
     for (int i = 0; i < in.degree(f); ++i) corners.emplace_back(in.face(f)[i]);
@@ -98,17 +97,16 @@ diskify::Soup loop_subdivide(const diskify::Soup& in, int levels) {
                            "Loop subdivision needs a manifold triangle mesh; face " +
                                std::to_string(f) + " is not one (use --subdivision midpoint)");
   }
-  OpenMesh::Subdivider::Uniform::LoopT<LoopMesh> loop;
+  OpenMesh::Subdivider::Uniform::LoopT<diskify::Mesh> loop;
   loop.attach(mesh);
   loop(static_cast<std::size_t>(levels));
   loop.detach();
   diskify::Soup out;
   out.points.reserve(mesh.n_vertices());
-  for (auto v : mesh.vertices()) {
-    out.points.push_back(mesh.point(v));
-  }
+  for (auto v : mesh.vertices()) out.points.push_back(mesh.point(v));
+  std::vector<int> face;
   for (auto f : mesh.faces()) {
-    std::vector<int> face;
+    face.clear();
     for (auto v : mesh.fv_range(f)) face.push_back(v.idx());
     out.add_face(face);
   }

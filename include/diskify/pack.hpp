@@ -47,8 +47,8 @@ struct PackOptions {
   /// 0.38 instead of 0.30 (BENCHMARKS.md, "Packing thousands of charts").
   int hole_charts = 1000;
   /// skyline / horizon: threads (0 = the machine's cores; at most 2 are used): the search for
-  /// the largest scale packs the next scale it would try, if the current one fits, at the same
-  /// time. The result is the same for every count.
+  /// the largest scale packs, next to each scale, the one it will likely try next, used only if
+  /// it does. The result is the same for every count.
   int threads = 0;
 };
 

@@ -489,18 +489,17 @@ class Barrier {
     pairs_.clear();
     if (nb < 5) return;  // every pair is a vertex's own edge or a neighbour's
     auto point = [&](int v) { return Vec2(x[2 * v], x[2 * v + 1]); };
-    double x0 = std::numeric_limits<double>::infinity(), y0 = x0, length = 0.0;
+    double x0 = std::numeric_limits<double>::infinity(), y0 = x0, length = 0.0, longest = 0.0;
     for (int i = 0; i < nb; ++i) {
       x0 = std::min(x0, x[2 * i]);
       y0 = std::min(y0, x[2 * i + 1]);
-      length += (point((i + 1) % nb) - point(i)).norm();
+      const double edge = (point((i + 1) % nb) - point(i)).norm();
+      length += edge;
+      longest = std::max(longest, edge);
     }
     // Cells at least the largest pair distance wide, and wide enough that no edge spans more
     // than about 16 of them along an axis (a cell then lists a bounded number of edges).
     const double radius = kBarrierSlitReach * eps_;
-    double longest = 0.0;
-    for (int i = 0; i < nb; ++i)
-      longest = std::max(longest, (point((i + 1) % nb) - point(i)).norm());
     const double cell = std::max({radius, length / nb, longest / 16.0});
     auto index = [&](double v, double origin) {
       return static_cast<std::int64_t>(std::floor((v - origin) / cell)) + 1;
@@ -765,8 +764,7 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
   // Minimizes from x (energy e); with `guarded`, every accepted point keeps the boundary simple.
   // Returns false if a factorization fails.
   auto minimize = [&](bool guarded) {
-    if (barrier_on) total_energy(x);  // the pairs at x
-    total_gradient(x, g);
+    total_gradient(x, g);         // the barrier's pairs are x's: e = total_energy(x) came last
     int stored = 0, newest = -1;  // ring buffer of (s, y) pairs
     for (int it = 0; it < max_it; ++it) {
       if (it % refresh == 0) {
