@@ -136,6 +136,7 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
       split.split_squeezed = options.split_squeezed;
       split.squeeze_ratio = options.squeeze.ratio;
       split.squeeze_fraction = options.squeeze.fraction;
+      split.smooth_seams = split.smooth_seams && options.cut.segment.smooth_seams;
       result.split = split_charts(mesh, options.parameterize, split);
       result.segmentation.regions = result.split.charts;
       // The counts of every unwrap; the flips and degenerate triangles of the final UVs.

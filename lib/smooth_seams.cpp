@@ -43,13 +43,16 @@ struct Segment {
 
 class Smoother {
  public:
-  Smoother(const Mesh& mesh, std::vector<int>& labels, const SmoothSeamsOptions& options)
+  Smoother(const Mesh& mesh, std::vector<int>& labels, const SmoothSeamsOptions& options,
+           const std::vector<int>* only)
       : mesh_(mesh),
         labels_(labels),
         options_(options),
+        only_(only),
         edge_s_(mesh.n_edges(), 0),
         edge_p_(mesh.n_edges(), 0),
         vertex_seen_(mesh.n_vertices(), 0),
+        vertex_corridor_(options.corridor > 0 ? mesh.n_vertices() : 0, 0),
         vertex_allowed_(mesh.n_vertices(), 0),
         allowed_value_(mesh.n_vertices(), 0),
         dist_(mesh.n_vertices(), 0.0),
@@ -72,6 +75,7 @@ class Smoother {
   bool try_segment(Segment& s);
   bool edge_usable(EdgeHandle e, int a, int b) const;
   bool inner_vertex(VertexHandle v, int a, int b);
+  void mark_corridor(const Segment& s);
   bool shortest_path(const Segment& s, std::vector<HalfedgeHandle>& path, double& length);
   bool collect_pockets(const Segment& s, const std::vector<HalfedgeHandle>& path);
   bool can_move(FaceHandle f, int to, int a, int b) const;
@@ -81,6 +85,7 @@ class Smoother {
   const Mesh& mesh_;
   std::vector<int>& labels_;
   const SmoothSeamsOptions& options_;
+  const std::vector<int>* only_;       // the regions whose segments are tried (null: all)
   std::vector<int> size_;              // faces per region
   double pocket_out_[2] = {0.0, 0.0};  // area of this try's pocket leaving left / right
   std::vector<unsigned> version_;      // bumped when a region changes
@@ -89,6 +94,7 @@ class Smoother {
   std::uint32_t epoch_ = 0;
   std::vector<std::uint32_t> edge_s_, edge_p_;  // edge on the old / new path
   std::vector<std::uint32_t> vertex_seen_;      // A* reached the vertex
+  std::vector<std::uint32_t> vertex_corridor_;  // within options_.corridor rings of the old path
   std::vector<std::uint32_t> vertex_allowed_;   // allowed_value_ is valid
   std::vector<char> allowed_value_;
   std::vector<double> dist_;
@@ -97,12 +103,14 @@ class Smoother {
   std::vector<int> face_target_;
   std::vector<int> pocket_;                 // pocket faces of the current try
   std::vector<std::pair<int, int>> moved_;  // (face, previous label) of this try
+  std::vector<char> listed_;                // per region: in *only_
   SmoothSeamsResult result_;
 };
 
 void Smoother::next_epoch() {
   if (++epoch_ != 0) return;
-  for (auto* v : {&edge_s_, &edge_p_, &vertex_seen_, &vertex_allowed_, &face_pocket_})
+  for (auto* v :
+       {&edge_s_, &edge_p_, &vertex_seen_, &vertex_corridor_, &vertex_allowed_, &face_pocket_})
     std::fill(v->begin(), v->end(), 0u);
   epoch_ = 1;
 }
@@ -150,6 +158,7 @@ void Smoother::find_segments() {
       const int la = label(mesh_.face_handle(h0)), lb = label(mesh_.opposite_face_handle(h0));
       s.a = std::min(la, lb);
       s.b = std::max(la, lb);
+      if (only_ && !(listed_[std::size_t(s.a)] && listed_[std::size_t(s.b)])) continue;
       segments_.push_back(std::move(s));
     }
   }
@@ -203,6 +212,25 @@ bool Smoother::inner_vertex(VertexHandle v, int a, int b) {
   return ok;
 }
 
+/// Stamps the vertices within options_.corridor edge rings of the segment's vertices.
+void Smoother::mark_corridor(const Segment& s) {
+  std::vector<int> ring, next;
+  auto mark = [&](VertexHandle v, std::vector<int>& into) {
+    std::uint32_t& stamp = vertex_corridor_[std::size_t(v.idx())];
+    if (stamp == epoch_) return;
+    stamp = epoch_;
+    into.push_back(v.idx());
+  };
+  mark(mesh_.from_vertex_handle(s.path.front()), ring);
+  for (HalfedgeHandle h : s.path) mark(mesh_.to_vertex_handle(h), ring);
+  for (int step = 0; step < options_.corridor; ++step) {
+    next.clear();
+    for (int v : ring)
+      for (auto y : mesh_.vv_range(VertexHandle(v))) mark(y, next);
+    ring.swap(next);
+  }
+}
+
 /// A* from the segment's first vertex to its last over usable edges and inner vertices, with the
 /// straight-line distance to the goal as the (consistent) heuristic; only paths shorter than
 /// (1 - min_gain) x the segment's length are explored.
@@ -238,9 +266,10 @@ bool Smoother::shortest_path(const Segment& s, std::vector<HalfedgeHandle>& path
     for (auto h : mesh_.voh_range(x)) {
       const VertexHandle y = mesh_.to_vertex_handle(h);
       if (y == u || !edge_usable(mesh_.edge_handle(h), s.a, s.b)) continue;
+      const std::size_t yi = std::size_t(y.idx());
+      if (options_.corridor > 0 && vertex_corridor_[yi] != epoch_) continue;
       if (y != w && !inner_vertex(y, s.a, s.b)) continue;
       const double d = g + mesh_.calc_edge_length(h);
-      const std::size_t yi = std::size_t(y.idx());
       if (vertex_seen_[yi] == epoch_ && d >= dist_[yi]) continue;
       const double key = d + heuristic(y);
       if (!(key < bound)) continue;
@@ -386,6 +415,7 @@ bool Smoother::try_segment(Segment& s) {
     return false;  // a loop through one junction
   next_epoch();
   for (HalfedgeHandle h : s.path) edge_s_[std::size_t(mesh_.edge_handle(h).idx())] = epoch_;
+  if (options_.corridor > 0) mark_corridor(s);
   std::vector<HalfedgeHandle> path;
   double length = 0.0;
   if (!shortest_path(s, path, length)) return false;
@@ -463,6 +493,11 @@ SmoothSeamsResult Smoother::run() {
   }
   size_.assign(std::size_t(k), 0);
   for (int l : labels_) ++size_[std::size_t(l)];
+  if (only_) {
+    listed_.assign(std::size_t(k), 0);
+    for (int r : *only_)
+      if (r >= 0 && r < k) listed_[std::size_t(r)] = 1;
+  }
   version_.assign(std::size_t(k), 0);
   result_.length_before = seam_length(mesh_, labels_);
   const std::vector<int> original = labels_;
@@ -512,7 +547,7 @@ double seam_length(const Mesh& mesh, const std::vector<int>& labels) {
 }
 
 SmoothSeamsResult smooth_seams(const Mesh& mesh, std::vector<int>& labels,
-                               const SmoothSeamsOptions& options) {
+                               const SmoothSeamsOptions& options, const std::vector<int>* only) {
   if (options.max_passes < 1)
     throw Error(ErrorCode::invalid_option, "smooth_seams: max_passes must be at least 1 (got " +
                                                std::to_string(options.max_passes) + ")");
@@ -520,9 +555,11 @@ SmoothSeamsResult smooth_seams(const Mesh& mesh, std::vector<int>& labels,
     throw Error(ErrorCode::invalid_option, "smooth_seams: min_gain must be in [0, 1)");
   if (!(options.max_strip_width >= 0.0))
     throw Error(ErrorCode::invalid_option, "smooth_seams: max_strip_width must be >= 0");
+  if (options.corridor < 0)
+    throw Error(ErrorCode::invalid_option, "smooth_seams: corridor must be >= 0");
   if (labels.size() != mesh.n_faces())
     throw Error(ErrorCode::internal, "smooth_seams: one label per face expected");
-  Smoother smoother(mesh, labels, options);
+  Smoother smoother(mesh, labels, options, only);
   return smoother.run();
 }
 

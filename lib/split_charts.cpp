@@ -292,6 +292,15 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
     }
     if (splits == 0) break;
     ++result.rounds;
+    if (options.smooth_seams) {
+      std::vector<int> labels_now(mesh.n_faces());
+      for (auto f : mesh.faces()) labels_now[std::size_t(f.idx())] = region[f];
+      const SmoothSeamsResult sm = smooth_seams(mesh, labels_now, options.smooth, &changed);
+      result.smoothed_segments += sm.straightened;
+      result.smoothed_length += sm.length_before - sm.length_after;
+      if (sm.replacements > 0)
+        for (auto f : mesh.faces()) region[f] = labels_now[std::size_t(f.idx())];
+    }
     groups = detail::group_faces_by_region(mesh, region);
     distortion.resize(static_cast<std::size_t>(k), 0.0);
     area.resize(static_cast<std::size_t>(k), 0.0);

@@ -188,6 +188,20 @@ TEST_CASE("split_charts: every chart under the bound, every chart a disk, no ove
   std::vector<std::vector<int>> faces(r.charts);
   for (auto f : mesh.faces()) faces[static_cast<std::size_t>(region[f])].push_back(f.idx());
   for (const auto& members : faces) CHECK(checks::is_disk(mesh, members));
+  // The splits' zig-zag seams were straightened before the pieces were unwrapped.
+  CHECK(r.smoothed_segments > 0);
+  CHECK(r.smoothed_length > 0.0);
+  // Without the straightening: the same invariants, nothing straightened.
+  Mesh raw = diskify::repair(fixtures::icosphere(3)).mesh;
+  diskify::segment(raw, seg);
+  diskify::parameterize(raw, param);
+  diskify::SplitChartsOptions unsmoothed = options;
+  unsmoothed.smooth_seams = false;
+  const diskify::SplitChartsResult u = diskify::split_charts(raw, param, unsmoothed);
+  CHECK(u.smoothed_segments == 0);
+  CHECK(u.smoothed_length == 0.0);
+  CHECK(u.charts > before.size());
+  CHECK(diskify::find_chart_overlaps(raw).empty());
   // No bound: nothing is split for distortion.
   Mesh again = diskify::repair(fixtures::icosphere(3)).mesh;
   diskify::segment(again, seg);
@@ -197,12 +211,14 @@ TEST_CASE("split_charts: every chart under the bound, every chart a disk, no ove
 }
 
 TEST_CASE("split_charts: an overlapping chart within the bound is unwrapped guarded, not split") {
-  // spot's default atlas: one chart's slim map overlaps itself at a distortion under the bound.
-  // It used to be split (7 charts); unwrapped again guarded, it stays one chart (6).
+  // spot's default atlas before the splits' seams were straightened: one chart's slim map
+  // overlaps itself at a distortion under the bound. It used to be split (7 charts); unwrapped
+  // again guarded, it stays one chart (6).
   const diskify::Soup soup = diskify::read_soup(std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj");
   diskify::AtlasOptions options;  // what diskify-segment runs by default
   options.parameterize.method = diskify::ParamMethod::slim;
   options.split.max_distortion = 0.25;
+  options.split.smooth_seams = false;
   diskify::AtlasResult a;
   diskify::make_atlas(soup, options, a);
   INFO("charts " << a.split.charts << ", guarded " << a.split.guarded_overlaps

@@ -198,6 +198,77 @@ TEST_CASE("smooth_seams: a third region cuts a staircase in two; each part strai
   CHECK(contacts(mesh, labels) == before);
 }
 
+TEST_CASE("smooth_seams: only the segments between two listed regions are tried") {
+  const Mesh mesh = flat_grid(8);
+  // The junction case above: the 0-1 staircase straightens when 0 and 1 are both listed, and
+  // nothing moves when one of them is not (the other segments are already straight).
+  auto staircase = [](int i, int j) {
+    if (j >= 6) return 2;
+    return i < 4 || (i == 4 && (j == 1 || j == 3)) ? 0 : 1;
+  };
+  const std::vector<int> input = grid_labels(mesh, staircase);
+  std::vector<int> labels = input;
+  const std::vector<int> zero_two{0, 2}, one_zero{1, 0};
+  const SmoothSeamsResult none = smooth_seams(mesh, labels, {}, &zero_two);
+  CHECK(none.segments == 1);  // the 0-2 segment alone
+  CHECK(none.replacements == 0);
+  CHECK(labels == input);
+  const SmoothSeamsResult listed = smooth_seams(mesh, labels, {}, &one_zero);
+  CHECK(listed.segments == 1);
+  CHECK(listed.straightened == 1);
+  CHECK(labels == grid_labels(mesh, [](int i, int j) { return j >= 6 ? 2 : i < 4 ? 0 : 1; }));
+}
+
+TEST_CASE("smooth_seams: a corridor straightens along the old path instead of cutting across") {
+  const Mesh mesh = flat_grid(8);
+  // Region 0 is x < 2 plus the square [2, 6] x [2, 6]: the seam from (2,0) to (2,8) runs round
+  // the square (16 edges). Unbounded, the straight line x = 2 replaces it (16 squares move, within
+  // the strip bound of 2 x 1 x 16). Within one edge ring of the old path, the line's inner
+  // vertices (2,4) and (2,5)... are out of reach: the new path keeps to the square's sides and
+  // only cuts corners with diagonals.
+  auto bulge = [](int i, int j) { return i < 2 || (i < 6 && j >= 2 && j < 6) ? 0 : 1; };
+  std::vector<int> labels = grid_labels(mesh, bulge);
+  REQUIRE(checks::check_disk_partition(mesh, labels) == 2);
+  const SmoothSeamsResult across = smooth_seams(mesh, labels);
+  CHECK(across.length_before == doctest::Approx(16.0));
+  CHECK(across.length_after == doctest::Approx(8.0));
+  CHECK(labels == grid_labels(mesh, [](int i, int) { return i < 2 ? 0 : 1; }));
+
+  const std::vector<int> input = grid_labels(mesh, bulge);
+  labels = input;
+  SmoothSeamsOptions near;
+  near.corridor = 1;
+  const SmoothSeamsResult along = smooth_seams(mesh, labels, near);
+  CHECK(along.straightened == 1);
+  CHECK(along.length_after < 16.0 - 1e-9);
+  CHECK(along.length_after > 8.0 + 1.0);
+  CHECK(checks::check_disk_partition(mesh, labels) == 2);
+  // Every vertex of the new seam is on the old seam or next to one of its vertices.
+  auto seam_vertices = [&](const std::vector<int>& l) {
+    std::set<int> out;
+    for (auto e : mesh.edges()) {
+      if (mesh.is_boundary(e)) continue;
+      auto h = mesh.halfedge_handle(e, 0);
+      if (l[std::size_t(mesh.face_handle(h).idx())] ==
+          l[std::size_t(mesh.opposite_face_handle(h).idx())])
+        continue;
+      out.insert(mesh.from_vertex_handle(h).idx());
+      out.insert(mesh.to_vertex_handle(h).idx());
+    }
+    return out;
+  };
+  const std::set<int> old_seam = seam_vertices(input);
+  for (int v : seam_vertices(labels)) {
+    CAPTURE(v);
+    bool near_old = old_seam.count(v) > 0;
+    for (auto y : mesh.vv_range(OpenMesh::VertexHandle(v))) near_old |= old_seam.count(y.idx()) > 0;
+    CHECK(near_old);
+  }
+  SmoothSeamsOptions bad;
+  bad.corridor = -1;
+  CHECK_THROWS_AS(smooth_seams(mesh, labels, bad), Error);
+}
+
 TEST_CASE("smooth_seams: a closed seam without a junction is left alone") {
   // The surface of an 8 x 1 x 1 bar of unit cubes; region 0 is x < 4 plus the top square of
   // x in [4, 5]: the seam around the bar has no junction. Shortening a closed seam would shrink

@@ -25,6 +25,10 @@ struct SmoothSeamsOptions {
   /// that many edge lengths wide on average. Straightening a zig-zag moves thin strips; the
   /// bound keeps a segment whose ends are close from sweeping a region into a sliver.
   double max_strip_width = 2.0;
+  /// When > 0, a replacement path keeps to the vertices within this many edge rings of the old
+  /// path: it straightens the zig-zag where the seam runs instead of taking a shortcut across
+  /// the regions (0: anywhere in the two regions).
+  int corridor = 0;
 };
 
 struct SmoothSeamsResult {
@@ -61,8 +65,14 @@ struct SmoothSeamsResult {
 /// per try, the A* band around S plus the faces moved; deterministic (ties by index). A final
 /// linear check measures every changed region; should one not be a disk (a bug), the input labels
 /// are restored (`reverted`). Throws Error(invalid_option) on bad options.
+///
+/// With `only` (region ids), only the segments between two regions of that list are tried, so
+/// no face of another region moves (split_charts straightens the seams of the charts it split
+/// without touching the maps of the others); the segments and the exit check still cost one pass
+/// over the mesh.
 SmoothSeamsResult smooth_seams(const Mesh& mesh, std::vector<int>& labels,
-                               const SmoothSeamsOptions& options = {});
+                               const SmoothSeamsOptions& options = {},
+                               const std::vector<int>* only = nullptr);
 
 /// Total 3D length of the interior edges whose two faces have different labels.
 double seam_length(const Mesh& mesh, const std::vector<int>& labels);

@@ -16,6 +16,7 @@
 
 #include "diskify/mesh.hpp"
 #include "diskify/parameterize.hpp"
+#include "diskify/smooth_seams.hpp"
 
 namespace diskify {
 
@@ -34,6 +35,22 @@ struct SplitChartsOptions {
   /// cow and kitten it cut the optimization's seconds by 1.3x but raised the mean area / angle
   /// distortion from 0.106 / 0.248 to 0.121 / 0.281 (BENCHMARKS.md).
   bool warm_start = false;
+  /// Straighten the seams a round's splits made (smooth_seams between two of its new charts)
+  /// before they are unwrapped: the splits follow Dijkstra paths and Voronoi cells, which
+  /// zig-zag along triangle edges like the segmentation's did.
+  bool smooth_seams = true;
+  /// One pass, one edge ring: straightening removes the zig-zag along the split; a shortcut
+  /// across the two pieces (the unbounded smoothing of segment()) would move the seam away from
+  /// the distortion it was cut through (bimba: a 1275-face chart split into 1134 and 141 faces,
+  /// and four more splits), and more passes let it creep there strip by strip.
+  SmoothSeamsOptions smooth = split_seam_smoothing();
+  static SmoothSeamsOptions split_seam_smoothing() {
+    SmoothSeamsOptions o;
+    o.max_passes = 1;
+    o.corridor = 1;
+    o.max_strip_width = 1.0;
+    return o;
+  }
   std::uint64_t seed = 0;  ///< seeds the fallback splits
 };
 
@@ -52,6 +69,10 @@ struct SplitChartsResult {
   /// Overlapping charts within the bound unwrapped again without overlap instead of being split
   /// (split only if that map still overlaps or exceeds the bound).
   std::size_t guarded_overlaps = 0;
+  /// The straightening of the splits' seams, over all rounds: segments replaced by a shorter
+  /// path, and the 3D seam length this removed (in the mesh's units).
+  std::size_t smoothed_segments = 0;
+  double smoothed_length = 0.0;
   double max_chart_distortion = 0.0;   ///< over the final charts
   double mean_chart_distortion = 0.0;  ///< area-weighted, over the final charts
   /// Totals over every unwrap the rounds made (its charts count the charts unwrapped again).
