@@ -516,18 +516,23 @@ class Packer {
  public:
   /// `holes`: outlines may drop into the holes under earlier footprints (horizon); otherwise
   /// every footprint rests on the ones below (skyline, and horizon above hole_charts charts).
+  /// `hole_budget`: once a packing's hole search has visited this many column intervals, its
+  /// remaining charts rest on the ones below.
   Packer(const std::vector<Chart>& charts, int columns, double r, int orientations, bool rectangles,
-         bool holes)
+         bool holes, double hole_budget)
       : charts_(charts),
         columns_(columns),
         r_(r),
         orientations_(rectangles ? std::min(orientations, 2) : orientations),
         rectangles_(rectangles),
-        holes_(holes && !rectangles),
+        search_holes_(holes && !rectangles),
+        hole_budget_(hole_budget),
         dead_(2.0 * r + kRasterSlack) {}
 
   bool run(double f, const std::vector<int>& order, std::vector<Placement>& placements) {
     placements.assign(charts_.size(), Placement{});
+    holes_ = search_holes_;
+    visits_ = 0;
     if (!holes_)
       horizon_.assign(static_cast<std::size_t>(columns_), 0.0);
     else
@@ -576,6 +581,13 @@ class Packer {
         }
       }
       placements[index] = Placement{best_x, best_y, best_o, p.shift};
+      if (holes_ && static_cast<double>(visits_) > hole_budget_) {
+        // Over the budget: from here on every outline rests on the columns' tops.
+        horizon_.resize(occupied_.size());
+        for (std::size_t c = 0; c < occupied_.size(); ++c)
+          horizon_[c] = occupied_[c].empty() ? 0.0 : occupied_[c].back().second;
+        holes_ = false;
+      }
     }
     return true;
   }
@@ -623,6 +635,7 @@ class Packer {
         continue;
       }
       const Intervals& column = occupied_[x + i];
+      ++visits_;
       const double before = y;
       if (t - b > widest_gap_[x + i]) {
         // No hole of this column holds the footprint: it goes above the column's top.
@@ -633,7 +646,10 @@ class Packer {
         auto it = std::upper_bound(
             column.begin(), column.end(), y + b,
             [](double value, const std::pair<double, double>& iv) { return value < iv.second; });
-        for (; it != column.end() && it->first < y + t; ++it) y = std::max(y, it->second - b);
+        for (; it != column.end() && it->first < y + t; ++it) {
+          y = std::max(y, it->second - b);
+          ++visits_;
+        }
       }
       if (y > before) {
         // (Lifting to an interval's end can round to no lift at all: that column then just
@@ -675,7 +691,10 @@ class Packer {
   double r_;
   int orientations_;
   bool rectangles_;
-  bool holes_;
+  bool search_holes_;   ///< each packing starts searching the holes (horizon up to hole_charts)
+  bool holes_ = false;  ///< this packing still searches them
+  double hole_budget_;
+  mutable std::size_t visits_ = 0;  ///< column intervals the hole search visited this packing
   std::vector<double> horizon_, lo_, hi_;
   std::vector<Intervals> occupied_;
   std::vector<double> widest_gap_;  ///< per column: the tallest hole under its top
@@ -733,6 +752,9 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   if (options.hole_charts < 0)
     throw Error(ErrorCode::invalid_option,
                 "pack hole_charts must be >= 0, got " + std::to_string(options.hole_charts));
+  if (!(options.hole_work >= 0.0))
+    throw Error(ErrorCode::invalid_option,
+                "pack hole_work must be >= 0, got " + std::to_string(options.hole_work));
 
   auto region = face_region(mesh);
   auto uv = halfedge_uv(mesh);
@@ -809,7 +831,8 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   std::vector<Packer> packers(
       static_cast<std::size_t>(threads),
       Packer(charts, columns, r, options.orientations, options.method == PackMethod::skyline,
-             k <= options.hole_charts));
+             k <= options.hole_charts,
+             options.hole_work * static_cast<double>(columns) * static_cast<double>(columns)));
   struct Trial {
     double scale = -1.0;  ///< < 0: none
     bool fit = false;

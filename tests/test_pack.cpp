@@ -611,13 +611,15 @@ Mesh big_and_small_disks(int small, double r) {
   return mesh;
 }
 
-/// Packs big_and_small_disks(40, 0.08) with horizon, padding 2 at 1024 and `hole_charts`;
-/// checks the packing and returns how many small disks have their centre under the big disk's
-/// lower arc (in a pocket at the floor that no chart dropped from above can reach).
-int small_disks_under_the_arc(int hole_charts) {
+/// Packs big_and_small_disks(40, 0.08) with horizon, padding 2 at 1024, `hole_charts` and
+/// `hole_work`; checks the packing and returns how many small disks have their centre under the
+/// big disk's lower arc (in a pocket at the floor that no chart dropped from above can reach).
+int small_disks_under_the_arc(int hole_charts,
+                              double hole_work = diskify::PackOptions{}.hole_work) {
   Mesh mesh = big_and_small_disks(40, 0.08);
   auto o = options_for(PackMethod::horizon, 1024, 2);
   o.hole_charts = hole_charts;
+  o.hole_work = hole_work;
   const auto result = diskify::pack(mesh, o);
   check_packing(mesh, result, o);
   auto region = diskify::face_region(mesh);
@@ -658,6 +660,17 @@ TEST_CASE("pack: above hole_charts charts, horizon outlines rest on the ones bel
   auto o = options_for(PackMethod::horizon, 1024, 2);
   o.hole_charts = -1;
   expect_error([&] { diskify::pack(mesh, o); }, diskify::ErrorCode::invalid_option, "hole_charts");
+}
+
+TEST_CASE("pack: over the hole search's budget, the remaining outlines rest on the ones below") {
+  // With a budget of 0, every chart after the first (the big disk) rests on the columns' tops;
+  // the default budget reaches the pockets.
+  CHECK(small_disks_under_the_arc(1000, 0.0) == 0);
+  CHECK(small_disks_under_the_arc(1000) >= 2);
+  Mesh mesh = big_and_small_disks(2, 0.08);
+  auto o = options_for(PackMethod::horizon, 1024, 2);
+  o.hole_work = -1.0;
+  expect_error([&] { diskify::pack(mesh, o); }, diskify::ErrorCode::invalid_option, "hole_work");
 }
 
 TEST_CASE("pack: charts with extreme UV scales stay in the unit square") {
