@@ -14,6 +14,7 @@
 #include "diskify/repair.hpp"
 #include "fixtures.hpp"
 #include "parameterize/amg.hpp"
+#include "parameterize/sparse_lu.hpp"
 
 namespace {
 
@@ -123,6 +124,25 @@ TEST_CASE("amg: BiCGSTAB preconditioned on the symmetric part solves a nonsymmet
   const int it = amg.solve_nonsymmetric(a_t, b, x, 1e-10, 300);
   CHECK(it <= 100);
   CHECK(relative_error(x, reference) < 1e-6);
+}
+
+TEST_CASE("sparse LU: released, it factors and solves again to the same values") {
+  // release() frees the factors between a chart's start and its optimization; the next chart's
+  // compute() must not depend on anything it freed.
+  const Matrix a = grid_matrix(24, 10.0, 0.5);
+  const AmgSolver::Block b = right_hand_sides(static_cast<int>(a.rows()));
+  Eigen::SparseLU<Matrix> reference(a);
+  REQUIRE(reference.info() == Eigen::Success);
+  const Eigen::MatrixXd x = reference.solve(Eigen::MatrixXd(b));
+  diskify::param::SymmetricPatternLU lu;
+  diskify::param::UvMatrix first = b, second = b;
+  REQUIRE(lu.compute(a));
+  lu.solve(first);
+  lu.release();
+  REQUIRE(lu.compute(a));
+  lu.solve(second);
+  CHECK(relative_error(first, x) < 1e-10);
+  CHECK((first - second).cwiseAbs().maxCoeff() == 0.0);
 }
 
 TEST_CASE("amg: slim with the iterative solver gives the factorization's map") {

@@ -155,6 +155,20 @@ bool solve_fixed_boundary(const Chart& c, Weights weights, Workspace& ws, std::v
   return true;
 }
 
+void release_fixed_boundary(Workspace& ws, std::size_t min_triplets) {
+  if (ws.triplets.capacity() < min_triplets) return;
+  Triplets().swap(ws.triplets);
+  ws.matrix = SparseMatrix();
+  ws.transposed = SparseMatrix();
+  ws.lower = SparseMatrix();
+  ws.lu.release();
+  ws.rhs = UvMatrix();
+  ws.solution = UvMatrix();
+  ws.block_rhs = AmgSolver::Block();
+  ws.block_solution = AmgSolver::Block();
+  std::vector<double>().swap(ws.diagonal);
+}
+
 /// Tutte's embedding; the last resort of every method, so a failure throws Error(solver).
 void tutte(const Chart& c, BoundaryShape shape, Workspace& ws, std::vector<Vec2>& uv) {
   place_boundary(c, shape, ws, uv);

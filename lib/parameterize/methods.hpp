@@ -79,6 +79,12 @@ void place_boundary(const Chart& c, BoundaryShape shape, Workspace& ws, std::vec
 
 enum class Weights { uniform, mean_value, cotangent };
 
+/// Frees the triplets, matrices and factors a fixed-boundary solve left in `ws` if it built at
+/// least `min_triplets` triplets: an optimization that starts from its map then does not hold
+/// both at once (kitten level 1 in diskify-cut: 85 MB of triplets of a 425k-triangle start
+/// were still held at the optimization's peak). Small charts keep them, to reuse their memory.
+void release_fixed_boundary(Workspace& ws, std::size_t min_triplets);
+
 /// solve_fixed_boundary's amg_min_unknowns that never uses amg.
 inline constexpr int kNoAmg = 0x7fffffff;
 

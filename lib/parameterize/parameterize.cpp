@@ -158,6 +158,10 @@ namespace {
 /// such coordinates overflow.
 constexpr double kMaxUv = 0x1p500;
 
+/// slim: a start whose solve built at least this many triplets (16 MB; a chart of about 87k
+/// triangles) frees its solver's buffers before the optimization (release_fixed_boundary).
+constexpr std::size_t kReleaseTriplets = std::size_t(1) << 20;
+
 /// One thread's buffers: vertex stamps of mesh size and the per-chart buffers and solvers,
 /// reused from chart to chart.
 struct ChartWorker {
@@ -474,6 +478,7 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
                                   : options.slim_amg_start_min_vertices;
           if (!solve_fixed_boundary(chart, Weights::mean_value, ws, local_uv, why, amg_min))
             param::tutte(chart, start, ws, local_uv);
+          param::release_fixed_boundary(ws, kReleaseTriplets);
         }
         const auto begin = std::chrono::steady_clock::now();
         const bool ok = param::run_slim(chart, options, ws, local_uv, out.slim);

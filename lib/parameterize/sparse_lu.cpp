@@ -144,4 +144,14 @@ void SymmetricPatternLU::solve(UvMatrix& b) {
   }
 }
 
+void SymmetricPatternLU::release() {
+  n_ = 0;
+  for (auto* v : {&old_of_new_, &new_of_old_, &parent_, &flag_, &count_, &start_, &pattern_,
+                  &c_start_, &c_fill_, &c_index_, &r_start_, &r_fill_, &r_index_})
+    std::vector<int>().swap(*v);
+  for (auto* v : {&c_value_, &r_value_, &d_, &yz_, &w_}) std::vector<double>().swap(*v);
+  row_.release();
+  lu_.release();
+}
+
 }  // namespace diskify::param

@@ -49,6 +49,12 @@ class LargeArray {
     if (!data_) throw std::bad_alloc();
     capacity_ = n;
   }
+  /// Gives the memory back.
+  void release() {
+    std::free(data_);
+    data_ = nullptr;
+    capacity_ = 0;
+  }
   T& operator[](std::size_t i) {
     return data_[i];
   }
@@ -75,6 +81,8 @@ class SymmetricPatternLU {
   bool compute(const SparseMatrix& a);
   /// Overwrites b with A^-1 b, column by column.
   void solve(UvMatrix& b);
+  /// Frees the factors and the scratch (compute must run again before solve).
+  void release();
 
  private:
   int n_ = 0;
