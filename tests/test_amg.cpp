@@ -6,6 +6,7 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -99,6 +100,48 @@ TEST_CASE("amg: conjugate gradients with the multigrid cycle match the factoriza
     again.solve(b, z, 1e-6, 200);
     CHECK((y.array() == z.array()).all());
   }
+}
+
+TEST_CASE("amg: weights over twelve orders of magnitude still coarsen a large system") {
+  // A 260 x 260 grid Laplacian (67,600 unknowns) whose edge weights are spread log-uniformly
+  // over 1e-6 .. 1e6 (slim's proxy at a squeezed start): few connections pass the strength
+  // test, and the levels used to stop coarsening at tens of thousands of unknowns (coarse_enough
+  // false: the chart was factored instead). Plain aggregation takes over.
+  const int m = 260;
+  std::vector<Eigen::Triplet<double>> t;
+  std::vector<double> diagonal(static_cast<std::size_t>(m * m), 1e-6);
+  std::uint64_t state = 12345;
+  auto weight = [&]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    const double u = static_cast<double>(state >> 11) * 0x1p-53;
+    return std::pow(10.0, -6.0 + 12.0 * u);
+  };
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) {
+      const int a = i * m + j;
+      for (int k = 0; k < 2; ++k) {
+        const int b = k == 0 ? (i + 1 < m ? a + m : -1) : (j + 1 < m ? a + 1 : -1);
+        if (b < 0) continue;
+        const double w = weight();
+        t.emplace_back(std::max(a, b), std::min(a, b), -w);
+        diagonal[a] += w;
+        diagonal[b] += w;
+      }
+    }
+  for (int a = 0; a < m * m; ++a) t.emplace_back(a, a, diagonal[a]);
+  Matrix lower(m * m, m * m);
+  lower.setFromTriplets(t.begin(), t.end());
+  AmgSolver amg;
+  REQUIRE(amg.setup(lower));
+  CHECK(amg.coarse_enough());
+  const Matrix full = lower.selfadjointView<Eigen::Lower>();
+  Eigen::SimplicialLDLT<Matrix> ldlt(full);
+  const AmgSolver::Block b = right_hand_sides(m * m);
+  const Eigen::MatrixXd reference = ldlt.solve(Eigen::MatrixXd(b));
+  AmgSolver::Block x;
+  const int it = amg.solve(b, x, 1e-8, 400);
+  CHECK(it <= 400);
+  CHECK(relative_error(x, reference) < 1e-4);
 }
 
 TEST_CASE("amg: BiCGSTAB preconditioned on the symmetric part solves a nonsymmetric M-matrix") {

@@ -22,6 +22,11 @@ constexpr double kMinCoarsening = 0.5;
 constexpr int kMaxLevels = 25;
 /// coarse_enough(): a coarsest level of at most this many unknowns.
 constexpr int kCoarsestAccepted = 2000;
+/// A level that stops coarsening is aggregated again with every connection strong when the
+/// system has at least this many unknowns. Smaller ones are factored faster: slim on
+/// beast_quads' 33k-vertex disk took 2.8 s that way against 1.0 s factored. stanford-bunny at
+/// level 1 (disks of 106k and 129k vertices) took 5.0 s against 12.4 s.
+constexpr Eigen::Index kPlainAggregationMin = 65536;
 /// Power iterations that estimate the spectral radius of D^-1 A for the prolongator's smoothing.
 constexpr int kPowerIterations = 12;
 
@@ -249,7 +254,13 @@ bool AmgSolver::setup(const Matrix& lower) {
     fine.inverse_diagonal = diagonal.cwiseInverse();
     // Vanek et al.'s threshold, halved at every coarser level.
     const double strength = kStrength * std::ldexp(1.0, -static_cast<int>(levels_.size() - 1));
-    const int nc = aggregate(fine.a, diagonal, strength, agg);
+    int nc = aggregate(fine.a, diagonal, strength, agg);
+    // Weights that vary by orders of magnitude (slim's proxy at a squeezed start) leave most
+    // unknowns without a strong neighbour, and the level stops coarsening: then, for a large
+    // system, every connection counts (plain aggregation by the matrix graph: a weaker but
+    // valid preconditioner) rather than handing the whole chart to a factorization.
+    if (nc >= kMinCoarsening * n && levels_[0].a.rows() >= kPlainAggregationMin)
+      nc = aggregate(fine.a, diagonal, 0.0, agg);
     if (nc >= kMinCoarsening * n || nc < 1) break;
     // Tentative prolongator: 1 at (i, agg[i]); smoothed, P = (I - omega D^-1 A) P0 with
     // omega = 4 / (3 rho(D^-1 A)).
