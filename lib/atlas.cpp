@@ -128,16 +128,22 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
   {
     stage("parameterize");
     StageTimer timer(result.seconds, "parameterize");
-    result.parameterization = parameterize(mesh, options.parameterize);
+    SplitChartsOptions split = options.split;
+    split.seed = options.cut.segment.seed;
+    split.split_squeezed = options.split_squeezed;
+    split.squeeze_ratio = options.squeeze.ratio;
+    split.squeeze_fraction = options.squeeze.fraction;
+    split.smooth_seams = split.smooth_seams && options.cut.segment.smooth_seams;
+    // The segment pipeline splits charts after this unwrap: those it will split for their
+    // distortion need not be optimized to the end.
+    result.parameterization =
+        parameterize(mesh, options.pipeline == Pipeline::segment
+                               ? split_unwrap_options(options.parameterize, split)
+                               : options.parameterize);
     double optimize = result.parameterization.optimize_seconds;
     if (options.pipeline == Pipeline::segment) {
-      SplitChartsOptions split = options.split;
-      split.seed = options.cut.segment.seed;
-      split.split_squeezed = options.split_squeezed;
-      split.squeeze_ratio = options.squeeze.ratio;
-      split.squeeze_fraction = options.squeeze.fraction;
-      split.smooth_seams = split.smooth_seams && options.cut.segment.smooth_seams;
-      result.split = split_charts(mesh, options.parameterize, split);
+      result.split =
+          split_charts(mesh, options.parameterize, split, result.parameterization.slim_given_up);
       result.segmentation.regions = result.split.charts;
       // The counts of every unwrap; the flips and degenerate triangles of the final UVs.
       accumulate(result.parameterization, result.split.parameterization);

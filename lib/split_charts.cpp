@@ -80,6 +80,7 @@ void check_options(const SplitChartsOptions& o) {
   if (!(o.squeeze_fraction >= 0.0 && o.squeeze_fraction < 1.0))
     bad("squeeze fraction must be in [0, 1), got " + std::to_string(o.squeeze_fraction));
   if (o.max_rounds < 0) bad("max_rounds must be >= 0, got " + std::to_string(o.max_rounds));
+  if (!(o.give_up >= 1.0)) bad("give_up must be >= 1, got " + std::to_string(o.give_up));
 }
 
 }  // namespace
@@ -121,12 +122,23 @@ std::vector<double> chart_distortions(Mesh& mesh) {
   return out;
 }
 
+ParameterizeOptions split_unwrap_options(const ParameterizeOptions& param,
+                                         const SplitChartsOptions& options) {
+  ParameterizeOptions o = param;
+  const double bound = options.give_up * options.max_distortion;
+  if (param.method == ParamMethod::slim && options.max_rounds > 0 && std::isfinite(bound))
+    o.slim_give_up = bound;
+  return o;
+}
+
 SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
-                               const SplitChartsOptions& options) {
+                               const SplitChartsOptions& options,
+                               const std::vector<int>& given_up) {
   check_options(options);
   SplitChartsResult result;
   ParameterizeOptions redo = param;
   redo.warm_start = options.warm_start;
+  const ParameterizeOptions hasty_redo = split_unwrap_options(redo, options);
   auto region = face_region(mesh);
   auto uv = halfedge_uv(mesh);
   std::unique_ptr<DualGraph> dual;
@@ -143,6 +155,10 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
   for (int r = 0; r < k; ++r) check[r] = r;
   distortion.assign(static_cast<std::size_t>(k), 0.0);
   std::vector<double> area(static_cast<std::size_t>(k), 0.0);
+  std::vector<char> hasty(static_cast<std::size_t>(k), 0);  // optimization stopped early
+  for (int r : given_up)
+    if (r >= 0 && r < k) hasty[r] = 1;
+  result.given_up = given_up.size();
 
   // Flags the charts of `check` (measured from the current UVs), in increasing id order.
   auto flag = [&]() {
@@ -305,9 +321,33 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
     distortion.resize(static_cast<std::size_t>(k), 0.0);
     area.resize(static_cast<std::size_t>(k), 0.0);
     std::sort(changed.begin(), changed.end());
-    accumulate(result.parameterization, parameterize_regions(mesh, redo, changed));
+    hasty.resize(static_cast<std::size_t>(k), 0);
+    const ParameterizeResult unwrapped = parameterize_regions(
+        mesh, static_cast<int>(result.rounds) < options.max_rounds ? hasty_redo : redo, changed);
+    accumulate(result.parameterization, unwrapped);
+    for (int r : changed) hasty[r] = 0;
+    for (int r : unwrapped.slim_given_up) hasty[r] = 1;
+    result.given_up += unwrapped.slim_given_up.size();
     check = changed;
     flagged = flag();
+  }
+
+  // Charts that stopped early and were not split after all (they could not be, or their map
+  // came within the bound): optimized on from where they stopped, and flagged again.
+  std::vector<int> unfinished;
+  for (int r = 0; r < k; ++r)
+    if (hasty[r]) unfinished.push_back(r);
+  if (!unfinished.empty()) {
+    ParameterizeOptions finish = param;
+    finish.warm_start = true;
+    accumulate(result.parameterization, parameterize_regions(mesh, finish, unfinished));
+    result.finished = unfinished.size();
+    auto unfinished_flag = [&](const Flagged& fl) { return hasty[fl.region] != 0; };
+    flagged.erase(std::remove_if(flagged.begin(), flagged.end(), unfinished_flag), flagged.end());
+    stuck.erase(std::remove_if(stuck.begin(), stuck.end(), unfinished_flag), stuck.end());
+    check = unfinished;
+    const std::vector<Flagged> again = flag();
+    flagged.insert(flagged.end(), again.begin(), again.end());
   }
 
   // What is left: charts still flagged, and charts that could not be split. Overlapping ones

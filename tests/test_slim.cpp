@@ -9,9 +9,11 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "diskify/atlas.hpp"
+#include "diskify/error.hpp"
 #include "diskify/io.hpp"
 #include "diskify/overlap.hpp"
 #include "diskify/parameterize.hpp"
@@ -208,6 +210,67 @@ TEST_CASE("split_charts: every chart under the bound, every chart a disk, no ove
   diskify::parameterize(again, param);
   const diskify::SplitChartsResult none = diskify::split_charts(again, param, {});
   CHECK(none.charts == before.size());
+}
+
+TEST_CASE("slim: a chart that cannot come within slim_give_up stops early, and is finished") {
+  // Two hemispheres of 1,283 vertices: their least distortion is far above 0.01.
+  Mesh base = diskify::repair(fixtures::icosphere(4)).mesh;
+  diskify::SegmentOptions seg;
+  seg.samples = 2;
+  diskify::segment(base, seg);
+  const ParameterizeOptions full = slim(20, 0.0);
+  Mesh done = base;
+  const diskify::ParameterizeResult r_full = diskify::parameterize(done, full);
+  const std::vector<double> converged = diskify::chart_distortions(done);
+  REQUIRE(converged.size() == 2);
+  CHECK(r_full.slim_given_up.empty());
+  ParameterizeOptions hasty = full;
+  hasty.slim_give_up = 0.01;
+  hasty.slim_give_up_min_vertices = 0;
+  Mesh early = base;
+  const diskify::ParameterizeResult r_early = diskify::parameterize(early, hasty);
+  CHECK(r_early.slim_given_up == std::vector<int>{0, 1});
+  CHECK(r_early.slim_iterations >= 6);  // the third iteration at the earliest, per chart
+  CHECK(r_early.slim_iterations < r_full.slim_iterations);
+  CHECK(r_early.flipped_triangles == 0);
+  const std::vector<double> stopped = diskify::chart_distortions(early);
+  for (int c = 0; c < 2; ++c) {
+    CAPTURE(c);
+    CHECK(stopped[c] > hasty.slim_give_up);
+    CHECK(stopped[c] > 1.01 * converged[c]);  // three iterations: 0.141 against 0.137
+  }
+  // Charts below slim_give_up_min_vertices, and a bound they come within, never stop early:
+  // the same map as without.
+  for (auto [give_up, min_vertices] : {std::pair{0.01, 100000}, std::pair{1000.0, 0}}) {
+    CAPTURE(give_up);
+    ParameterizeOptions o = full;
+    o.slim_give_up = give_up;
+    o.slim_give_up_min_vertices = min_vertices;
+    Mesh same = base;
+    const diskify::ParameterizeResult r = diskify::parameterize(same, o);
+    CHECK(r.slim_given_up.empty());
+    CHECK(r.slim_iterations == r_full.slim_iterations);
+    CHECK(r.slim_energy_end == r_full.slim_energy_end);
+  }
+  // split_charts without a bound splits neither: it optimizes both on from where they stopped.
+  const diskify::SplitChartsResult split =
+      diskify::split_charts(early, full, {}, r_early.slim_given_up);
+  CHECK(split.charts == 2);
+  CHECK(split.given_up == 2);
+  CHECK(split.finished == 2);
+  CHECK(flips(early) == 0);
+  const std::vector<double> finished = diskify::chart_distortions(early);
+  for (int c = 0; c < 2; ++c) {
+    CAPTURE(c);
+    CHECK(finished[c] < 1.002 * converged[c]);
+  }
+  CHECK_THROWS_AS(diskify::parameterize(early,
+                                        [] {
+                                          ParameterizeOptions o = slim();
+                                          o.slim_give_up = -1.0;
+                                          return o;
+                                        }()),
+                  diskify::Error);
 }
 
 TEST_CASE("split_charts: an overlapping chart within the bound is unwrapped guarded, not split") {

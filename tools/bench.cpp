@@ -137,6 +137,7 @@ int main(int argc, char** argv) {
   std::string max_distortion = "auto";
   std::string seam_weight = "none";
   bool warm_start = false;
+  double give_up = diskify::SplitChartsOptions{}.give_up;
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
   int threads = diskify::ParameterizeOptions{}.threads;
@@ -205,6 +206,12 @@ int main(int argc, char** argv) {
   app.add_option(
          "--seam-weight", seam_weight,
          "cut pipeline: weight of the branches to the cones (a number or none, as diskify-cut)")
+      ->capture_default_str();
+  app.add_option("--give-up", give_up,
+                 "segment pipeline, slim: a chart that a later round may split stops optimizing "
+                 "once it cannot come within this many times the distortion bound (>= 1; inf: "
+                 "never)")
+      ->check(CLI::Range(1.0, std::numeric_limits<double>::infinity()))
       ->capture_default_str();
   app.add_flag("--warm-start", warm_start,
                "slim: unwrap the pieces of a split chart from the chart's map, not from a fresh "
@@ -275,6 +282,7 @@ int main(int argc, char** argv) {
     base_atlas.split.max_distortion =
         tools::parse_max_distortion(max_distortion, base_atlas.parameterize.method);
     base_atlas.split.warm_start = warm_start;
+    base_atlas.split.give_up = give_up;
     base_atlas.cones.seam_weight = tools::parse_seam_weight(seam_weight);
     diskify::CutOptions base;
     base.graph.weight = diskify::parse_boundary_weight(weight);

@@ -479,6 +479,8 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
                 {"guarded_overlaps", sp.guarded_overlaps},
                 {"smoothed_segments", sp.smoothed_segments},
                 {"smoothed_length", finite(sp.smoothed_length)},
+                {"given_up", sp.given_up},
+                {"finished", sp.finished},
                 {"max_chart_distortion", finite(sp.max_chart_distortion)},
                 {"mean_chart_distortion", finite(sp.mean_chart_distortion)}};
   j["squeeze"] = {{"squeezed_charts", run.squeeze.squeezed_charts},

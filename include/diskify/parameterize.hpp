@@ -4,6 +4,7 @@
 /// coordinates, harmonic (cotangent), LSCM and ARAP.
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -107,6 +108,15 @@ struct ParameterizeOptions {
   /// faces before a slit) when every one of its triangles has positive UV area, instead of the
   /// mean-value map; a chart with a flipped or collapsed triangle gets the usual start.
   bool warm_start = false;
+  /// slim: a chart of at least slim_give_up_min_vertices vertices stops optimizing once its
+  /// energy cannot come down to this distortion (energy per unit 3D area minus 4, the measure of
+  /// split_charts.hpp): from its third iteration on, the energy extrapolated geometrically from
+  /// the last two decreases is still above it. Its region is listed in
+  /// ParameterizeResult::slim_given_up. For charts that will be split anyway (split_charts sets
+  /// it); +inf, the default: never. Small charts are exempt: their energy falls too unevenly
+  /// to extrapolate (on the shared meshes a 13-vertex chart went from 1.2 to 0.007).
+  double slim_give_up = std::numeric_limits<double>::infinity();
+  int slim_give_up_min_vertices = 2000;
   /// Threads that unwrap charts at once (OpenMP): 0 = the machine's cores. Every chart's map is
   /// computed on one thread from its own inputs only, so the result is byte-identical for every
   /// thread count.
@@ -140,6 +150,9 @@ struct ParameterizeResult {
   /// over the charts, of the scaled start and of the result.
   double slim_energy_start = 0.0, slim_energy_end = 0.0;
   double optimize_seconds = 0.0;  ///< wall seconds spent optimizing (slim), within parameterize()
+  /// Regions whose optimization stopped early (ParameterizeOptions::slim_give_up), increasing;
+  /// this call's only (accumulate() leaves it as it is).
+  std::vector<int> slim_given_up;
 };
 
 /// Recounts result.flipped_triangles and result.degenerate_triangles over every chart's current

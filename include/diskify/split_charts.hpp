@@ -51,8 +51,21 @@ struct SplitChartsOptions {
     o.max_strip_width = 1.0;
     return o;
   }
+  /// slim: an unwrap that another round may still split stops optimizing a chart (of at least
+  /// ParameterizeOptions::slim_give_up_min_vertices vertices) once the chart cannot come within
+  /// give_up x max_distortion (ParameterizeOptions::slim_give_up); the chart is split from that
+  /// map. A chart that stopped early and ends unsplit is optimized on to the end. >= 1; +inf:
+  /// never. At 2, no chart on the shared meshes stopped that would have ended within the bound
+  /// (BENCHMARKS.md).
+  double give_up = 2.0;
   std::uint64_t seed = 0;  ///< seeds the fallback splits
 };
+
+/// `param` as split_charts unwraps charts that a later round may split: with
+/// ParameterizeOptions::slim_give_up at options.give_up x options.max_distortion (slim, a finite
+/// bound, max_rounds > 0). The unwrap before split_charts uses it too (atlas.cpp).
+ParameterizeOptions split_unwrap_options(const ParameterizeOptions& param,
+                                         const SplitChartsOptions& options);
 
 struct SplitChartsResult {
   std::size_t rounds = 0;             ///< rounds that split something
@@ -73,6 +86,10 @@ struct SplitChartsResult {
   /// path, and the 3D seam length this removed (in the mesh's units).
   std::size_t smoothed_segments = 0;
   double smoothed_length = 0.0;
+  /// Charts whose optimization stopped early (SplitChartsOptions::give_up), over all unwraps
+  /// including the first one's (the `given_up` list), and those of them that ended unsplit and
+  /// were optimized on.
+  std::size_t given_up = 0, finished = 0;
   double max_chart_distortion = 0.0;   ///< over the final charts
   double mean_chart_distortion = 0.0;  ///< area-weighted, over the final charts
   /// Totals over every unwrap the rounds made (its charts count the charts unwrapped again).
@@ -101,8 +118,12 @@ std::vector<double> chart_distortions(Mesh& mesh);
 /// (Algorithm 1); the first piece keeps the chart's id, the others get new ids k, k+1, ...; (3)
 /// unwrap only the new charts (parameterize_regions). Charts that still overlap at the end are
 /// unwrapped again by unwrap_without_overlap. Every region is a disk throughout; deterministic for
-/// a given seed. Throws Error(invalid_option) for options out of range.
+/// a given seed. `given_up`: the regions whose first unwrap stopped early
+/// (ParameterizeResult::slim_given_up of an unwrap with split_unwrap_options); any of them, like
+/// any chart of a later round that stopped early, that ends unsplit is optimized on. Throws
+/// Error(invalid_option) for options out of range.
 SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
-                               const SplitChartsOptions& options = {});
+                               const SplitChartsOptions& options = {},
+                               const std::vector<int>& given_up = {});
 
 }  // namespace diskify

@@ -123,6 +123,7 @@ struct SlimStats {
   std::size_t amg_charts = 0;     ///< charts whose proxy amg solved
   std::size_t cg_iterations = 0;  ///< their conjugate-gradient iterations
   std::size_t amg_fallbacks = 0;  ///< amg charts finished by the direct factorization
+  std::size_t given_up = 0;       ///< charts stopped by ParameterizeOptions::slim_give_up
   double energy_start = 0.0;      ///< energy of the scaled starts, summed over optimized charts
   double energy_end = 0.0;        ///< the same at the end
   double area = 0.0;              ///< 3D area of the optimized charts
@@ -136,6 +137,7 @@ struct SlimStats {
     amg_charts += o.amg_charts;
     cg_iterations += o.cg_iterations;
     amg_fallbacks += o.amg_fallbacks;
+    given_up += o.given_up;
     energy_start += o.energy_start;
     energy_end += o.energy_end;
     area += o.area;

@@ -223,6 +223,11 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   if (options.slim_iterations < 0)
     throw Error(ErrorCode::invalid_option, "slim_iterations must be >= 0 (got " +
                                                std::to_string(options.slim_iterations) + ")");
+  if (!(options.slim_give_up >= 0.0) || options.slim_give_up_min_vertices < 0)
+    throw Error(ErrorCode::invalid_option,
+                "slim_give_up and slim_give_up_min_vertices must be >= 0 (got " +
+                    std::to_string(options.slim_give_up) + " and " +
+                    std::to_string(options.slim_give_up_min_vertices) + ")");
   if (!(options.slim_tolerance >= 0.0) || !std::isfinite(options.slim_tolerance))
     throw Error(ErrorCode::invalid_option, "slim_tolerance must be finite and >= 0 (got " +
                                                std::to_string(options.slim_tolerance) + ")");
@@ -568,8 +573,10 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   // The first failed chart's error, as a serial loop would have thrown it.
   param::SlimStats slim_stats;
   double chart_seconds = 0.0, optimize_seconds = 0.0;
-  for (ChartOutcome& out : outcomes) {
+  for (int slot = 0; slot < count; ++slot) {
+    ChartOutcome& out = outcomes[static_cast<std::size_t>(slot)];
     if (out.error) std::rethrow_exception(out.error);
+    if (out.slim.given_up > 0) result.slim_given_up.push_back(only ? (*only)[slot] : slot);
     accumulate(result, out.counts);  // out.counts.charts is 0: result.charts stays
     slim_stats += out.slim;
     chart_seconds += out.seconds;

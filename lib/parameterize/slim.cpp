@@ -75,6 +75,9 @@ constexpr int kSlimMaxHalvings = 30;
 constexpr double kSlimProximal = 1e-8;
 /// Armijo constant of the line search.
 constexpr double kArmijo = 1e-4;
+/// ParameterizeOptions::slim_give_up: the largest ratio of two successive energy decreases the
+/// extrapolation assumes (0.95: the remaining decrease is at most 19 times the last one).
+constexpr double kGiveUpRatio = 0.95;
 /// Conjugate-gradient iterations of one amg solve before the chart falls back to factoring.
 constexpr int kSlimCgMaxIterations = 200;
 /// After an amg solve of more iterations than this, the next proxy rebuilds the multigrid
@@ -684,6 +687,8 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
   const int max_it = options.slim_iterations, refresh = options.slim_refresh,
             memory = options.slim_memory;
   const double tol = options.slim_tolerance;
+  const bool give_up =
+      std::isfinite(options.slim_give_up) && n >= options.slim_give_up_min_vertices;
 
   const bool iso = options.slim_proxy == SlimProxy::isotropic;
   if (iso)
@@ -766,6 +771,7 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
   auto minimize = [&](bool guarded) {
     total_gradient(x, g);         // the barrier's pairs are x's: e = total_energy(x) came last
     int stored = 0, newest = -1;  // ring buffer of (s, y) pairs
+    double last_decrease = 0.0;
     for (int it = 0; it < max_it; ++it) {
       if (it % refresh == 0) {
         if (iso)
@@ -829,6 +835,17 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
       const double previous = e;
       e = trial_energy;
       if (previous - e < tol * previous) break;
+      // A chart that will be split anyway: its energy, extrapolated as a geometric series of
+      // its decreases (ratio at most kGiveUpRatio), stays above the distortion given.
+      const double decrease = previous - e;
+      if (give_up && it >= 2 && last_decrease > 0.0) {
+        const double r = std::clamp(decrease / last_decrease, 0.0, kGiveUpRatio);
+        if ((e - decrease * r / (1.0 - r)) / total_area - 4.0 > options.slim_give_up) {
+          ++stats.given_up;
+          break;
+        }
+      }
+      last_decrease = decrease;
     }
     return true;
   };
