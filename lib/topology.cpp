@@ -12,7 +12,7 @@ FaceSetTopology::FaceSetTopology(const Mesh& mesh)
       halfedge_mark_(mesh.n_halfedges(), 0),
       visit_mark_(mesh.n_faces(), 0) {}
 
-Topology FaceSetTopology::measure(const int* faces, std::size_t count) {
+std::uint32_t FaceSetTopology::mark(const int* faces, std::size_t count) {
   if (++epoch_ == 0) {  // wrapped: clear every mark once
     std::fill(face_mark_.begin(), face_mark_.end(), 0u);
     std::fill(vertex_mark_.begin(), vertex_mark_.end(), 0u);
@@ -20,49 +20,56 @@ Topology FaceSetTopology::measure(const int* faces, std::size_t count) {
     std::fill(visit_mark_.begin(), visit_mark_.end(), 0u);
     epoch_ = 1;
   }
-  const std::uint32_t e = epoch_;
-  for (std::size_t i = 0; i < count; ++i) face_mark_[faces[i]] = e;
-  auto in_set = [&](OpenMesh::FaceHandle f) { return f.is_valid() && face_mark_[f.idx()] == e; };
-  auto is_set_boundary = [&](OpenMesh::HalfedgeHandle h) {
-    return !in_set(mesh_.opposite_face_handle(h));
-  };
+  for (std::size_t i = 0; i < count; ++i) face_mark_[faces[i]] = epoch_;
+  return epoch_;
+}
 
-  Topology t;
-  t.faces = count;
-  for (std::size_t i = 0; i < count; ++i) {
-    const OpenMesh::FaceHandle f(faces[i]);
-    for (auto h : mesh_.fh_range(f)) {
+std::size_t FaceSetTopology::flood(int seed, Topology& t) {
+  const std::uint32_t e = epoch_;
+  std::size_t reached = 1;
+  visit_mark_[seed] = e;
+  stack_.assign(1, seed);
+  while (!stack_.empty()) {
+    const int f = stack_.back();
+    stack_.pop_back();
+    OpenMesh::HalfedgeHandle h = mesh_.halfedge_handle(OpenMesh::FaceHandle(f));
+    for (int k = 0; k < 3; ++k, h = mesh_.next_halfedge_handle(h)) {
       const int v = mesh_.to_vertex_handle(h).idx();
       if (vertex_mark_[v] != e) {
         vertex_mark_[v] = e;
         ++t.vertices;
       }
       const OpenMesh::FaceHandle g = mesh_.opposite_face_handle(h);
-      if (!in_set(g)) {
+      if (!g.is_valid() || face_mark_[g.idx()] != e) {
         ++t.edges;
         ++t.boundary_edges;
-      } else if (g.idx() > f.idx()) {
-        ++t.edges;
+        continue;
+      }
+      if (g.idx() > f) ++t.edges;
+      if (visit_mark_[g.idx()] != e) {
+        visit_mark_[g.idx()] = e;
+        stack_.push_back(g.idx());
+        ++reached;
       }
     }
   }
-  // Components: flood fill across edges shared by two faces of the set.
+  return reached;
+}
+
+Topology FaceSetTopology::measure(const int* faces, std::size_t count) {
+  const std::uint32_t e = mark(faces, count);
+  auto is_set_boundary = [&](OpenMesh::HalfedgeHandle h) {
+    const OpenMesh::FaceHandle g = mesh_.opposite_face_handle(h);
+    return !g.is_valid() || face_mark_[g.idx()] != e;
+  };
+  // Components by flood fill across edges shared by two faces of the set, counting each
+  // component's vertices and edges (every vertex and edge of the set is in exactly one).
+  Topology t;
+  t.faces = count;
   for (std::size_t i = 0; i < count; ++i) {
     if (visit_mark_[faces[i]] == e) continue;
     ++t.components;
-    visit_mark_[faces[i]] = e;
-    stack_.assign(1, faces[i]);
-    while (!stack_.empty()) {
-      const OpenMesh::FaceHandle f(stack_.back());
-      stack_.pop_back();
-      for (auto h : mesh_.fh_range(f)) {
-        const OpenMesh::FaceHandle g = mesh_.opposite_face_handle(h);
-        if (in_set(g) && visit_mark_[g.idx()] != e) {
-          visit_mark_[g.idx()] = e;
-          stack_.push_back(g.idx());
-        }
-      }
-    }
+    flood(faces[i], t);
   }
   // Boundary loops: the map "next boundary halfedge of the same wedge" is a permutation of the
   // set's boundary halfedges; count its cycles.
@@ -81,6 +88,17 @@ Topology FaceSetTopology::measure(const int* faces, std::size_t count) {
     }
   }
   return t;
+}
+
+bool FaceSetTopology::is_disk(const int* faces, std::size_t count) {
+  if (count == 0) return false;
+  mark(faces, count);
+  Topology t;
+  t.faces = count;
+  t.components = 1;
+  // Edge-connected: one flood fill reaches every face (else stop: not a disk).
+  if (flood(faces[0], t) != count) return false;
+  return t.is_disk();
 }
 
 Topology topology(const Mesh& mesh) {
@@ -128,7 +146,7 @@ std::vector<int> non_disk_regions(const Mesh& mesh, const std::vector<int>& labe
   FaceSetTopology measure(mesh);
   std::vector<int> bad;
   for (int r = 0; r < k; ++r)
-    if (!measure.measure(members[r]).is_disk()) bad.push_back(r);
+    if (!measure.is_disk(members[r])) bad.push_back(r);
   return bad;
 }
 

@@ -97,6 +97,49 @@ TEST_CASE("topology: a face set touching itself at a vertex is not a disk") {
   CHECK(measure.measure(fan).euler() == 1);
 }
 
+TEST_CASE("topology: is_disk agrees with measure and the independent check on many face sets") {
+  // Face sets grown from one or two seeds over a torus and a sphere: disks, annuli, sets that
+  // touch themselves at a vertex, closed surfaces and two components, interleaved so that the
+  // epochs of one set's marks never leak into the next.
+  for (const Soup& soup : {fixtures::torus(), fixtures::icosphere(2)}) {
+    RepairResult r = repair(soup);
+    const Mesh& mesh = r.mesh;
+    const int nf = int(mesh.n_faces());
+    FaceSetTopology measure(mesh);
+    std::uint64_t state = 12345;
+    auto next = [&]() {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      return int((state >> 33) % std::uint64_t(nf));
+    };
+    int disks = 0, others = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+      std::vector<char> in(std::size_t(nf), 0);
+      std::vector<int> set;
+      const int seeds = 1 + trial % 2, size = 1 + next() % nf;
+      for (int k = 0; k < seeds; ++k) {
+        const int s0 = next();
+        if (!in[s0]) set.push_back(s0), in[s0] = 1;
+      }
+      // Grow by random neighbours of random members.
+      for (int step = 0; int(set.size()) < size && step < 40 * nf; ++step) {
+        const int f = set[std::size_t(next()) % set.size()];
+        for (auto g : mesh.ff_range(OpenMesh::FaceHandle(f)))
+          if (!in[g.idx()] && next() % 3 == 0) {
+            in[g.idx()] = 1;
+            set.push_back(g.idx());
+          }
+      }
+      CAPTURE(trial);
+      const bool disk = measure.is_disk(set);
+      CHECK(disk == measure.measure(set).is_disk());
+      CHECK(disk == checks::is_disk(mesh, set));
+      (disk ? disks : others)++;
+    }
+    CHECK(disks > 20);
+    CHECK(others > 20);
+  }
+}
+
 TEST_CASE("dual graph: eq. (5) unfolds the triangle pair") {
   Soup s;
   const double c = std::sqrt(0.5);

@@ -47,9 +47,18 @@ class FaceSetTopology {
   explicit FaceSetTopology(const Mesh& mesh);
   Topology measure(const int* faces, std::size_t count);
   Topology measure(const std::vector<int>& faces) { return measure(faces.data(), faces.size()); }
-  bool is_disk(const std::vector<int>& faces) { return measure(faces).is_disk(); }
+  /// measure(faces).is_disk(), without counting boundary loops, and stopping after the first
+  /// component if the set has more.
+  bool is_disk(const int* faces, std::size_t count);
+  bool is_disk(const std::vector<int>& faces) { return is_disk(faces.data(), faces.size()); }
 
  private:
+  /// Starts a new epoch and marks the set's faces; returns the epoch.
+  std::uint32_t mark(const int* faces, std::size_t count);
+  /// Flood fill from `seed` across edges of the current set: marks the faces it reaches
+  /// visited, adds their new vertices and edges (and boundary edges) to t; returns the count.
+  std::size_t flood(int seed, Topology& t);
+
   const Mesh& mesh_;
   std::vector<std::uint32_t> face_mark_, vertex_mark_, halfedge_mark_, visit_mark_;
   std::uint32_t epoch_ = 0;
