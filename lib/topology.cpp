@@ -15,7 +15,6 @@ FaceSetTopology::FaceSetTopology(const Mesh& mesh)
 std::uint32_t FaceSetTopology::mark(const int* faces, std::size_t count) {
   if (++epoch_ == 0) {  // wrapped: clear every mark once
     std::fill(face_mark_.begin(), face_mark_.end(), 0u);
-    std::fill(vertex_mark_.begin(), vertex_mark_.end(), 0u);
     std::fill(halfedge_mark_.begin(), halfedge_mark_.end(), 0u);
     std::fill(visit_mark_.begin(), visit_mark_.end(), 0u);
     epoch_ = 1;
@@ -24,10 +23,19 @@ std::uint32_t FaceSetTopology::mark(const int* faces, std::size_t count) {
   return epoch_;
 }
 
-std::size_t FaceSetTopology::flood(int seed, Topology& t) {
-  const std::uint32_t e = epoch_;
+std::uint32_t FaceSetTopology::next_vertex_epoch() {
+  if (++vertex_epoch_ == 0) {
+    std::fill(vertex_mark_.begin(), vertex_mark_.end(), 0u);
+    vertex_epoch_ = 1;
+  }
+  return vertex_epoch_;
+}
+
+std::size_t FaceSetTopology::flood(int seed, Topology& t, int* component, int id) {
+  const std::uint32_t e = epoch_, ve = vertex_epoch_;
   std::size_t reached = 1;
   visit_mark_[seed] = e;
+  if (component) component[seed] = id;
   stack_.assign(1, seed);
   while (!stack_.empty()) {
     const int f = stack_.back();
@@ -35,8 +43,8 @@ std::size_t FaceSetTopology::flood(int seed, Topology& t) {
     OpenMesh::HalfedgeHandle h = mesh_.halfedge_handle(OpenMesh::FaceHandle(f));
     for (int k = 0; k < 3; ++k, h = mesh_.next_halfedge_handle(h)) {
       const int v = mesh_.to_vertex_handle(h).idx();
-      if (vertex_mark_[v] != e) {
-        vertex_mark_[v] = e;
+      if (vertex_mark_[v] != ve) {
+        vertex_mark_[v] = ve;
         ++t.vertices;
       }
       const OpenMesh::FaceHandle g = mesh_.opposite_face_handle(h);
@@ -48,6 +56,7 @@ std::size_t FaceSetTopology::flood(int seed, Topology& t) {
       if (g.idx() > f) ++t.edges;
       if (visit_mark_[g.idx()] != e) {
         visit_mark_[g.idx()] = e;
+        if (component) component[g.idx()] = id;
         stack_.push_back(g.idx());
         ++reached;
       }
@@ -56,27 +65,19 @@ std::size_t FaceSetTopology::flood(int seed, Topology& t) {
   return reached;
 }
 
-Topology FaceSetTopology::measure(const int* faces, std::size_t count) {
-  const std::uint32_t e = mark(faces, count);
+template <typename Count>
+void FaceSetTopology::count_loops(const int* faces, std::size_t count, Count&& add_loop) {
+  const std::uint32_t e = epoch_;
   auto is_set_boundary = [&](OpenMesh::HalfedgeHandle h) {
     const OpenMesh::FaceHandle g = mesh_.opposite_face_handle(h);
     return !g.is_valid() || face_mark_[g.idx()] != e;
   };
-  // Components by flood fill across edges shared by two faces of the set, counting each
-  // component's vertices and edges (every vertex and edge of the set is in exactly one).
-  Topology t;
-  t.faces = count;
-  for (std::size_t i = 0; i < count; ++i) {
-    if (visit_mark_[faces[i]] == e) continue;
-    ++t.components;
-    flood(faces[i], t);
-  }
-  // Boundary loops: the map "next boundary halfedge of the same wedge" is a permutation of the
-  // set's boundary halfedges; count its cycles.
+  // The map "next boundary halfedge of the same wedge" is a permutation of the set's boundary
+  // halfedges; each of its cycles is one loop, within one component.
   for (std::size_t i = 0; i < count; ++i) {
     for (auto h0 : mesh_.fh_range(OpenMesh::FaceHandle(faces[i]))) {
       if (!is_set_boundary(h0) || halfedge_mark_[h0.idx()] == e) continue;
-      ++t.boundary_loops;
+      add_loop(faces[i]);
       OpenMesh::HalfedgeHandle h = h0;
       do {
         halfedge_mark_[h.idx()] = e;
@@ -87,12 +88,44 @@ Topology FaceSetTopology::measure(const int* faces, std::size_t count) {
       } while (h != h0);
     }
   }
+}
+
+Topology FaceSetTopology::measure(const int* faces, std::size_t count) {
+  const std::uint32_t e = mark(faces, count);
+  next_vertex_epoch();  // one vertex count for the whole set
+  // Components by flood fill across edges shared by two faces of the set, counting vertices
+  // and edges on the way (every edge of the set is met from the faces of one component).
+  Topology t;
+  t.faces = count;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (visit_mark_[faces[i]] == e) continue;
+    ++t.components;
+    flood(faces[i], t);
+  }
+  count_loops(faces, count, [&](int) { ++t.boundary_loops; });
   return t;
+}
+
+std::vector<Topology> FaceSetTopology::components(const int* faces, std::size_t count,
+                                                  int* component) {
+  const std::uint32_t e = mark(faces, count);
+  std::vector<Topology> out;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (visit_mark_[faces[i]] == e) continue;
+    const int id = static_cast<int>(out.size());
+    out.emplace_back();
+    next_vertex_epoch();  // a vertex two components share counts in each
+    out.back().components = 1;
+    out.back().faces = flood(faces[i], out.back(), component, id);
+  }
+  count_loops(faces, count, [&](int f) { ++out[std::size_t(component[f])].boundary_loops; });
+  return out;
 }
 
 bool FaceSetTopology::is_disk(const int* faces, std::size_t count) {
   if (count == 0) return false;
   mark(faces, count);
+  next_vertex_epoch();
   Topology t;
   t.faces = count;
   t.components = 1;
@@ -115,28 +148,11 @@ int ComponentTopology::genus(std::size_t c) const {
 ComponentTopology component_topology(const Mesh& mesh) {
   ComponentTopology result;
   result.face_component.assign(mesh.n_faces(), -1);
-  std::vector<std::vector<int>> members;
-  std::vector<int> stack;
-  for (int f0 = 0; f0 < int(mesh.n_faces()); ++f0) {
-    if (result.face_component[f0] >= 0) continue;
-    const int c = int(members.size());
-    members.emplace_back();
-    result.face_component[f0] = c;
-    stack.assign(1, f0);
-    while (!stack.empty()) {
-      const int f = stack.back();
-      stack.pop_back();
-      members[c].push_back(f);
-      for (auto g : mesh.ff_range(OpenMesh::FaceHandle(f))) {
-        if (result.face_component[g.idx()] < 0) {
-          result.face_component[g.idx()] = c;
-          stack.push_back(g.idx());
-        }
-      }
-    }
-  }
-  FaceSetTopology measure(mesh);
-  for (auto& m : members) result.components.push_back(measure.measure(m));
+  std::vector<int> all(mesh.n_faces());
+  std::iota(all.begin(), all.end(), 0);
+  // Faces in index order: component ids in order of their lowest face.
+  result.components =
+      FaceSetTopology(mesh).components(all.data(), all.size(), result.face_component.data());
   return result;
 }
 

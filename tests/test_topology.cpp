@@ -97,7 +97,7 @@ TEST_CASE("topology: a face set touching itself at a vertex is not a disk") {
   CHECK(measure.measure(fan).euler() == 1);
 }
 
-TEST_CASE("topology: is_disk agrees with measure and the independent check on many face sets") {
+TEST_CASE("topology: is_disk and components agree with measure and the independent check") {
   // Face sets grown from one or two seeds over a torus and a sphere: disks, annuli, sets that
   // touch themselves at a vertex, closed surfaces and two components, interleaved so that the
   // epochs of one set's marks never leak into the next.
@@ -134,6 +134,22 @@ TEST_CASE("topology: is_disk agrees with measure and the independent check on ma
       CHECK(disk == measure.measure(set).is_disk());
       CHECK(disk == checks::is_disk(mesh, set));
       (disk ? disks : others)++;
+      // Per component: the same counts as measuring each component alone.
+      std::vector<int> component(std::size_t(nf), -1);
+      const std::vector<Topology> parts =
+          measure.components(set.data(), set.size(), component.data());
+      CHECK(parts.size() == measure.measure(set).components);
+      std::vector<std::vector<int>> members(parts.size());
+      for (int f : set) members[std::size_t(component[f])].push_back(f);
+      for (std::size_t c = 0; c < parts.size(); ++c) {
+        const Topology alone = measure.measure(members[c]);
+        CHECK(alone.components == 1);
+        CHECK(parts[c].faces == alone.faces);
+        CHECK(parts[c].vertices == alone.vertices);
+        CHECK(parts[c].edges == alone.edges);
+        CHECK(parts[c].boundary_edges == alone.boundary_edges);
+        CHECK(parts[c].boundary_loops == alone.boundary_loops);
+      }
     }
     CHECK(disks > 20);
     CHECK(others > 20);

@@ -51,17 +51,27 @@ class FaceSetTopology {
   /// component if the set has more.
   bool is_disk(const int* faces, std::size_t count);
   bool is_disk(const std::vector<int>& faces) { return is_disk(faces.data(), faces.size()); }
+  /// Per edge-connected component of the set, in order of its first face in `faces`: its
+  /// counts (a vertex that two components share counts in both), and component[f] = its index
+  /// for every face f of the set (component has the mesh's face count).
+  std::vector<Topology> components(const int* faces, std::size_t count, int* component);
 
  private:
   /// Starts a new epoch and marks the set's faces; returns the epoch.
   std::uint32_t mark(const int* faces, std::size_t count);
+  /// A new epoch for the vertex marks: vertices count again.
+  std::uint32_t next_vertex_epoch();
   /// Flood fill from `seed` across edges of the current set: marks the faces it reaches
-  /// visited, adds their new vertices and edges (and boundary edges) to t; returns the count.
-  std::size_t flood(int seed, Topology& t);
+  /// visited (and component[f] = id if given), adds their vertices not yet counted in this
+  /// vertex epoch, their edges and boundary edges to t; returns the faces reached.
+  std::size_t flood(int seed, Topology& t, int* component = nullptr, int id = 0);
+  /// Calls add_loop(a face of the loop) once per boundary loop of the current set.
+  template <typename Count>
+  void count_loops(const int* faces, std::size_t count, Count&& add_loop);
 
   const Mesh& mesh_;
   std::vector<std::uint32_t> face_mark_, vertex_mark_, halfedge_mark_, visit_mark_;
-  std::uint32_t epoch_ = 0;
+  std::uint32_t epoch_ = 0, vertex_epoch_ = 0;
   std::vector<int> stack_;
 };
 
