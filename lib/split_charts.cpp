@@ -178,6 +178,7 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
       if (!within.empty()) {
         result.guarded_overlaps +=
             unwrap_without_overlap(mesh, param, within, result.parameterization);
+        for (int r : within) hasty[r] = 0;  // optimized to the end, guarded
         overlaps = find_chart_overlaps(mesh, &check);
       }
     }
