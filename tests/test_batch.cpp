@@ -450,6 +450,14 @@ TEST_CASE("diskify-batch: shards split the inputs exactly once") {
   CHECK(total == 5);
   CHECK(seen == std::set<std::string>{"m0", "m1", "m2", "m3", "m4"});
   CHECK(run_batch("'" + in.string() + "' -o '" + fresh_dir("bad").string() + "' --shard 2/2") != 0);
+  // Limits that are not numbers in range are refused before any worker starts (NaN passed
+  // CLI11's checks; an infinite --memory would have overflowed the rlimit).
+  for (const char* opt : {"--timeout nan", "--timeout 0", "--memory nan", "--memory inf"}) {
+    CAPTURE(opt);
+    const fs::path bad = fresh_dir("bad_limit");
+    CHECK(run_batch("'" + in.string() + "' -o '" + bad.string() + "' " + opt) != 0);
+    CHECK_FALSE(fs::exists(bad / "batch.jsonl"));
+  }
 }
 
 TEST_CASE("diskify-batch: a mesh over the time limit is killed and recorded") {

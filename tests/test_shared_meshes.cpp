@@ -305,12 +305,21 @@ TEST_CASE("diskify-segment: bad input gives an error and no output file") {
     }
   }
   const std::string spot = std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj";
-  for (const char* opt : {"--refine-samples 1", "--refine-samples 0", "--samples 0", "--samples -4",
-                          "--samples many", "--metric euclid"}) {
+  // NaN passes CLI11's Range checks (every comparison with it is false): the floating-point
+  // options refuse it themselves, before anything runs (--padding nan was a silent grid
+  // fallback, --elevation nan wrote the meshes before the render failed).
+  const std::string render = "--render '" + (dir / "opt.png").string() + "'";
+  for (const std::string& opt :
+       {std::string("--refine-samples 1"), std::string("--refine-samples 0"),
+        std::string("--samples 0"), std::string("--samples -4"), std::string("--samples many"),
+        std::string("--metric euclid"), std::string("--padding nan"), std::string("--padding -1"),
+        std::string("--small-chart nan"), std::string("--slim-tolerance nan"),
+        std::string("--slim-cg-tolerance nan"), "--elevation nan " + render}) {
     CAPTURE(opt);
     const std::string out = (dir / "opt.obj").string();
     CHECK(run_tool("'" + spot + "' -q -o '" + out + "' " + opt) != 0);
     CHECK_FALSE(fs::exists(out));
+    CHECK_FALSE(fs::exists(dir / "opt.png"));
   }
   // No temporary files are left behind either.
   for (const auto& e : fs::directory_iterator(dir))

@@ -219,9 +219,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--timeout", timeout, "seconds per mesh before the worker is killed")
       ->check(CLI::PositiveNumber)
+      ->check(tools::not_nan_check())
       ->capture_default_str();
+  // Finite: the limit becomes an rlim_t (1e12 MiB is far above any address space).
   app.add_option("--memory", memory_mb, "address-space limit per worker in MiB (0 = none)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(CLI::Range(0.0, 1e12))
+      ->check(tools::not_nan_check())
       ->capture_default_str();
   app.add_flag("--force", force, "rerun meshes that already have a report");
   app.add_flag("-q,--quiet", quiet, "no progress lines");

@@ -212,6 +212,7 @@ int main(int argc, char** argv) {
                  "once it cannot come within this many times the distortion bound (>= 1; inf: "
                  "never)")
       ->check(CLI::Range(1.0, std::numeric_limits<double>::infinity()))
+      ->check(tools::not_nan_check())
       ->capture_default_str();
   app.add_flag("--warm-start", warm_start,
                "slim: unwrap the pieces of a split chart from the chart's map, not from a fresh "

@@ -61,6 +61,18 @@ CLI::Validator cg_tolerance_check() {
       "(0, 0.5]");
 }
 
+CLI::Validator not_nan_check() {
+  return CLI::Validator(
+      [](std::string& in) -> std::string {
+        try {
+          if (std::isnan(std::stod(in))) return "NaN is not in range, got '" + in + "'";
+        } catch (const std::exception&) {
+        }
+        return {};
+      },
+      "");
+}
+
 void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default_output) {
   app.add_option("INPUT", a.input, "input mesh (.obj .off .ply .stl)")->required();
   app.add_option("-o,--output", a.output,
@@ -87,6 +99,7 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
                  "after merging, charts below this fraction of their component's area merge into "
                  "their best neighbour when the union is a disk; 0 = the paper's merge only")
       ->check(CLI::Range(0.0, 0.999))
+      ->check(not_nan_check())
       ->capture_default_str();
   app.add_flag("--no-merge", a.no_merge, "skip region merging (Algorithm 2)");
   app.add_flag("--no-smooth-seams", a.no_smooth_seams,
@@ -135,6 +148,7 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
   app.add_option("--slim-tolerance", a.slim_tolerance,
                  "slim: stop when an iteration lowers the energy by less than this fraction")
       ->check(CLI::Range(0.0, 1.0))
+      ->check(not_nan_check())
       ->capture_default_str();
   app.add_option("--seed", a.seed, "random seed; the same seed gives byte-identical outputs")
       ->capture_default_str();
@@ -164,6 +178,7 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
       ->capture_default_str();
   app.add_option("--padding", a.padding, "gap between charts in pixels at --resolution")
       ->check(CLI::Range(0.0, 1024.0))
+      ->check(not_nan_check())
       ->capture_default_str();
   app.add_option("--layout", a.layout, "also draw the UV layout to FILE.svg or FILE.png");
   app.add_option("--render", a.render,
@@ -183,6 +198,7 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
   app.add_option("--elevation", a.elevation,
                  "view of --render/--checker: degrees above the horizontal, -90..90")
       ->check(CLI::Range(-90.0, 90.0))
+      ->check(not_nan_check())
       ->capture_default_str();
   app.add_flag("--reorient", a.reorient,
                "write the faces repair reoriented (a triangle soup with mixed winding) in their "

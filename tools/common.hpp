@@ -96,6 +96,9 @@ struct CommonArgs {
 
 /// --slim-cg-tolerance's check: a number in (0, 0.5], with a readable message.
 CLI::Validator cg_tolerance_check();
+/// Refuses NaN, after a range check: CLI::Range, PositiveNumber and NonNegativeNumber let it
+/// through (every comparison with NaN is false).
+CLI::Validator not_nan_check();
 
 /// Declares the shared options on `app`; `default_output` describes the -o default.
 void add_common_options(CLI::App& app, CommonArgs& args, const std::string& default_output);
