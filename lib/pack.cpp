@@ -211,11 +211,23 @@ constexpr int kMaxOrderedCharts = 256;
 /// A chart's density from its areas is used only up to this multiple of its density from its
 /// edge lengths (the two agree within the map's distortion; far beyond, the map collapsed).
 constexpr double kMaxAreaDensityRatio = 1e3;
+/// Charts whose longer side is at least this fraction of the side of a square of all charts'
+/// area try PackOptions::angles rotations (all 26 shared meshes at 6 angles: utilization 0.576
+/// -> 0.604 with the first order; BENCHMARKS.md, "Rotated long charts").
+constexpr double kLongChart = 0.6;
 /// A UV may leave [0,1] by this much through rounding before it is clamped; more is a bug.
 constexpr double kClampSlack = 1e-9;
 
 struct Segment {
   Vec2 a, b;
+};
+
+/// A further rotation of a chart's local frame: local points rotated by (c, s), less `origin`,
+/// land in [0, w] x [0, h]. Frame 0 is the identity (the minimum-area rectangle itself).
+struct Frame {
+  double c = 1.0, s = 0.0;
+  Vec2 origin{0.0, 0.0};
+  double w = 0.0, h = 0.0;
 };
 
 /// One chart in its own frame: scaled to the common texel density, rotated to its minimum-area
@@ -230,6 +242,17 @@ struct Chart {
   double w = 0.0, h = 0.0;        ///< rectangle size in density units
   double area = 0.0;              ///< UV area in density units (= 3D area for ordinary charts)
   std::vector<Segment> segments;  ///< distinct UV edges, in the local frame
+  std::vector<Frame> frames;      ///< rotations tried: frames[0] is the identity
+
+  /// Width and height of orientation o = 4 x frame + quarter turns.
+  double width(int o) const {
+    const Frame& fr = frames[o / 4];
+    return o % 2 == 0 ? fr.w : fr.h;
+  }
+  double height(int o) const {
+    const Frame& fr = frames[o / 4];
+    return o % 2 == 0 ? fr.h : fr.w;
+  }
 
   Vec2 local(const Vec2& uv) const {
     const Vec2 p = density * uv;
@@ -252,11 +275,18 @@ Vec2 turn(const Vec2& p, int o, double w, double h) {
   }
 }
 
-/// Texel-column coordinates of a local point in orientation o at f texels per density unit,
-/// offset by the half padding r. Rasterization and the final UVs both go through here, so the
-/// two agree bit for bit.
+/// A local point in frame fr (the identity frame leaves it bit for bit as it is).
+Vec2 in_frame(const Frame& fr, const Vec2& p, bool identity) {
+  if (identity) return p;
+  return Vec2(fr.c * p[0] - fr.s * p[1] - fr.origin[0], fr.s * p[0] + fr.c * p[1] - fr.origin[1]);
+}
+
+/// Texel-column coordinates of a local point in orientation o (frame o / 4, turned o % 4
+/// quarter turns) at f texels per density unit, offset by the half padding r. Rasterization
+/// and the final UVs both go through here, so the two agree bit for bit.
 Vec2 to_columns(const Chart& chart, const Vec2& local, int o, double f, double r) {
-  const Vec2 q = turn(local, o, chart.w, chart.h);
+  const Frame& fr = chart.frames[o / 4];
+  const Vec2 q = turn(in_frame(fr, local, o < 4), o % 4, fr.w, fr.h);
   return Vec2(r + f * q[0], r + f * q[1]);
 }
 
@@ -425,7 +455,39 @@ Chart make_chart(Mesh& mesh, const OpenMesh::FProp<int>& region, const OpenMesh:
   chart.segments.reserve(kept.size());
   for (const auto& [from, to] : kept)
     chart.segments.push_back(Segment{chart.local(uv[from]), chart.local(uv[to])});
+  chart.frames.resize(1);
+  chart.frames[0].w = chart.w;
+  chart.frames[0].h = chart.h;
   return chart;
+}
+
+/// Adds the frames turned by j x 90 / angles degrees (j = 1 .. angles - 1) from the minimum-area
+/// rectangle; each frame's box from every corner, as it will be placed.
+void add_frames(Chart& chart, Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, int angles) {
+  using OpenMesh::FaceHandle;
+  using OpenMesh::HalfedgeHandle;
+  const double inf = std::numeric_limits<double>::infinity();
+  chart.frames.resize(static_cast<std::size_t>(angles));
+  for (int j = 1; j < angles; ++j) {
+    Frame& fr = chart.frames[static_cast<std::size_t>(j)];
+    const double a = 1.5707963267948966 * j / angles;  // pi / 2
+    fr.c = std::cos(a);
+    fr.s = std::sin(a);
+    double fx = inf, fy = inf;
+    for (int i = 0; i < chart.n_faces; ++i)
+      for (HalfedgeHandle h : mesh.fh_range(FaceHandle(chart.faces[i]))) {
+        const Vec2 q = in_frame(fr, chart.local(uv[h]), false);
+        fx = std::min(fx, q[0]);
+        fy = std::min(fy, q[1]);
+      }
+    fr.origin = Vec2(fx, fy);
+    for (int i = 0; i < chart.n_faces; ++i)
+      for (HalfedgeHandle h : mesh.fh_range(FaceHandle(chart.faces[i]))) {
+        const Vec2 q = in_frame(fr, chart.local(uv[h]), false);
+        fr.w = std::max(fr.w, q[0]);
+        fr.h = std::max(fr.h, q[1]);
+      }
+  }
 }
 
 /// A chart's padded footprint in one orientation, per texel column: it occupies
@@ -444,8 +506,8 @@ struct Profile {
 /// `rectangle` uses the padded bounding rectangle instead (skyline).
 void make_profile(const Chart& chart, int o, double f, double r, bool rectangle, Profile& p,
                   std::vector<double>& lo, std::vector<double>& hi) {
-  const double wo = o % 2 == 0 ? chart.w : chart.h;
-  const double ho = o % 2 == 0 ? chart.h : chart.w;
+  const double wo = chart.width(o);
+  const double ho = chart.height(o);
   const double inf = std::numeric_limits<double>::infinity();
   const int n = std::max(1, static_cast<int>(std::ceil(f * wo + 2.0 * r)));
   p.columns = n;
@@ -527,9 +589,15 @@ class Packer {
         rectangles_(rectangles),
         search_holes_(holes && !rectangles),
         hole_budget_(hole_budget),
-        dead_(2.0 * r + kRasterSlack) {}
+        dead_(2.0 * r + kRasterSlack) {
+    std::size_t frames = 1;
+    for (const Chart& c : charts) frames = std::max(frames, c.frames.size());
+    profiles_.resize(4 * frames);
+  }
 
-  bool run(double f, const std::vector<int>& order, std::vector<Placement>& placements) {
+  /// `frames`: each chart tries at most this many of its frames.
+  bool run(double f, const std::vector<int>& order, std::size_t frames,
+           std::vector<Placement>& placements) {
     placements.assign(charts_.size(), Placement{});
     holes_ = search_holes_;
     visits_ = 0;
@@ -544,11 +612,13 @@ class Packer {
       double best_top = limit;
       int best_x = -1, best_o = -1;
       double best_y = 0.0;
-      for (int o = 0; o < orientations_; ++o) {
+      const int n_orientations = 4 * static_cast<int>(std::min(frames, chart.frames.size()));
+      for (int o = 0; o < n_orientations; ++o) {
+        if (o % 4 >= orientations_) continue;
         // Wider than the square (make_profile's column count would exceed columns_): skipped
         // before the profile is made, since at a scale far too large that count would not even
         // fit an int.
-        const double wo = o % 2 == 0 ? chart.w : chart.h;
+        const double wo = chart.width(o);
         if (!(f * wo + 2.0 * r_ <= limit)) continue;
         Profile& p = profiles_[o];
         make_profile(chart, o, f, r_, rectangles_, p, lo_, hi_);
@@ -701,7 +771,7 @@ class Packer {
   /// Holes lower than this are filled: every footprint column is taller (the padding 2r, and
   /// make_profile's slack on both sides).
   double dead_;
-  Profile profiles_[4];
+  std::vector<Profile> profiles_;  ///< one per orientation
 };
 
 }  // namespace
@@ -746,6 +816,9 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   if (options.orientations != 1 && options.orientations != 2 && options.orientations != 4)
     throw Error(ErrorCode::invalid_option,
                 "pack orientations must be 1, 2 or 4, got " + std::to_string(options.orientations));
+  if (options.angles < 1 || options.angles > 90)
+    throw Error(ErrorCode::invalid_option,
+                "pack angles must be in 1..90, got " + std::to_string(options.angles));
   if (options.threads < 0)
     throw Error(ErrorCode::invalid_option,
                 "pack threads must be >= 0, got " + std::to_string(options.threads));
@@ -811,10 +884,20 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   // outlines are rounded out to whole columns, so the padding still holds).
   const int columns = std::min(options.resolution, kMaxColumns);
   const double r = 0.5 * options.padding * columns / options.resolution;
-  double total_area = 0.0, widest = 0.0, longest = 0.0;
+  double total_area = 0.0;
+  for (const Chart& c : charts) total_area += c.area;
+  // Further rotations only for the charts long enough next to the atlas to set its scale.
+  std::size_t max_frames = 1;
+  for (Chart& c : charts) {
+    if (std::max(c.w, c.h) >= kLongChart * std::sqrt(total_area))
+      add_frames(c, mesh, uv, options.angles);
+    max_frames = std::max(max_frames, c.frames.size());
+  }
+  double widest = 0.0, longest = 0.0;
   for (const Chart& c : charts) {
-    total_area += c.area;
-    widest = std::max(widest, std::min(c.w, c.h));
+    double narrowest = std::min(c.w, c.h);  // over the frames the chart may be placed in
+    for (const Frame& fr : c.frames) narrowest = std::min(narrowest, std::min(fr.w, fr.h));
+    widest = std::max(widest, narrowest);
     longest = std::max(longest, std::max(c.w, c.h));
   }
   const double free_side = 1.0 - 2.0 * r / columns;
@@ -842,10 +925,14 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
     t.scale = scale;
     t.fit = false;
     for (const std::vector<int>& order : orders)
-      if (packer.run(scale * columns, order, t.placements)) {
+      if (packer.run(scale * columns, order, 1, t.placements)) {
         t.fit = true;
-        break;
+        return;
       }
+    // Then the long charts' further rotations, in the first order only: a superset of
+    // choices, but a greedy packing may end worse with it, so it never replaces a fit.
+    if (max_frames > 1 && packer.run(scale * columns, orders.front(), max_frames, t.placements))
+      t.fit = true;
   };
   Trial now, ahead;  // ahead: the speculative packing, for the next fits() call
   std::vector<Placement> best;

@@ -427,6 +427,7 @@ TEST_CASE("pack: rectangles are turned to their tight bounding box") {
       planar_uvs(mesh, kPi / 6);
       auto o = options_for(method, 1024, 4);
       o.orientations = orientations;
+      o.angles = 1;  // only the minimum-area rectangle (further rotations: the test below)
       const auto result = diskify::pack(mesh, o);
       check_packing(mesh, result, o);
       auto uv = diskify::halfedge_uv(mesh);
@@ -446,6 +447,64 @@ TEST_CASE("pack: rectangles are turned to their tight bounding box") {
       check_density(mesh, result);
     }
   }
+}
+
+TEST_CASE("pack: a long chart is turned diagonally when that packs it larger") {
+  // The same 10 x 1 strip: axis-aligned, its long side limits the scale to about 1 / 10; turned
+  // by 45 degrees its bounding square has side (10 + 1) / sqrt(2) times the scale, so it packs
+  // about 1.29 times larger, and utilization grows by that squared.
+  for (PackMethod method : {PackMethod::skyline, PackMethod::horizon}) {
+    INFO(diskify::to_string(method));
+    Mesh straight =
+        build_mesh(fixtures::grid(10, 1, false, false, [](int i, int j) { return Vec3(i, j, 0); }));
+    set_regions(straight, [](int, const Vec3&) { return 0; });
+    planar_uvs(straight, kPi / 6);
+    Mesh turned = straight;
+    auto o = options_for(method, 1024, 4);
+    o.angles = 1;
+    const auto r1 = diskify::pack(straight, o);
+    o.angles = 6;  // 0, 15, ..., 75 degrees, each in four quarter turns
+    const auto r6 = diskify::pack(turned, o);
+    check_packing(turned, r6, o);
+    check_density(turned, r6);
+    const double free_side = 1.0 - 4.0 / 1024;
+    CHECK(r1.scale < free_side / 10 * 1.001);
+    CHECK(r6.scale > 0.99 * free_side * std::sqrt(2.0) / 11);
+    CHECK(r6.scale < 1.001 * free_side * std::sqrt(2.0) / 11);
+    CHECK(r6.utilization > 1.6 * r1.utilization);
+    // The strip's long edges now run along a diagonal.
+    auto uv = diskify::halfedge_uv(turned);
+    Vec2 a(0, 0), b(0, 0);  // the UVs of the corners (0, 0) and (10, 0)
+    for (HalfedgeHandle h : turned.halfedges()) {
+      if (turned.is_boundary(h)) continue;
+      const Vec3 p = turned.point(turned.to_vertex_handle(h));
+      if (p == Vec3(0, 0, 0)) a = uv[h];
+      if (p == Vec3(10, 0, 0)) b = uv[h];
+    }
+    const Vec2 d = b - a;
+    CHECK(std::abs(std::abs(d[0]) - std::abs(d[1])) < 1e-9 * d.norm() + 1e-12);
+  }
+}
+
+TEST_CASE("pack: charts too short to set the scale are not turned further") {
+  // Eight equal octants: none is long next to the atlas, so more angles change nothing.
+  Mesh a = icosphere_octants(3);
+  diskify::parameterize_tutte(a);
+  Mesh b = a;
+  auto o = options_for(PackMethod::horizon, 1024);
+  o.angles = 1;
+  const auto ra = diskify::pack(a, o);
+  o.angles = 6;
+  const auto rb = diskify::pack(b, o);
+  CHECK(ra.attempts == rb.attempts);
+  CHECK(std::memcmp(&ra.scale, &rb.scale, sizeof(double)) == 0);
+  auto ua = diskify::halfedge_uv(a);
+  auto ub = diskify::halfedge_uv(b);
+  int differ = 0;
+  for (FaceHandle f : a.faces())
+    for (HalfedgeHandle h : a.fh_range(f))
+      if (std::memcmp(ua[h].data(), ub[h].data(), 2 * sizeof(double)) != 0) ++differ;
+  CHECK(differ == 0);
 }
 
 TEST_CASE("pack: orientation is kept (no mirrored charts)") {
@@ -576,6 +635,11 @@ TEST_CASE("pack: invalid options") {
   auto o = options_for(PackMethod::horizon);
   o.orientations = 3;
   expect_error([&] { diskify::pack(mesh, o); }, ErrorCode::invalid_option, "orientations");
+  for (int angles : {0, -1, 91}) {
+    auto oa = options_for(PackMethod::horizon);
+    oa.angles = angles;
+    expect_error([&] { diskify::pack(mesh, oa); }, ErrorCode::invalid_option, "angles");
+  }
   SUBCASE("too many charts for the padding") {
     Mesh many = icosphere_patches(4, 3);  // 1280 charts
     diskify::parameterize_tutte(many);

@@ -170,6 +170,11 @@ int main(int argc, char** argv) {
   app.add_option("--pack", pack, "packing: horizon, skyline or grid")
       ->check(CLI::IsMember({"horizon", "skyline", "grid"}))
       ->capture_default_str();
+  int pack_angles = diskify::PackOptions{}.angles;
+  app.add_option("--pack-angles", pack_angles,
+                 "skyline / horizon: rotations tried per chart, evenly in [0, 90) degrees")
+      ->check(CLI::Range(1, 90))
+      ->capture_default_str();
   app.add_option("--write-dir", write_dir,
                  "also write each result OBJ into this folder and time the 'write' stage");
   app.add_option("--metric", metric, "geodesic or isophotic")
@@ -276,6 +281,7 @@ int main(int argc, char** argv) {
     base_atlas.parameterize.slim_tolerance = slim_tolerance;
     base_atlas.parameterize.threads = threads;
     base_atlas.pack.threads = threads;
+    base_atlas.pack.angles = pack_angles;
     base_atlas.parameterize.slim_proxy = diskify::parse_slim_proxy(slim_proxy);
     base_atlas.parameterize.slim_solver = diskify::parse_slim_solver(slim_solver);
     base_atlas.parameterize.slim_cg_tolerance = slim_cg_tolerance;

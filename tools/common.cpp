@@ -180,6 +180,11 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
       ->check(CLI::Range(0.0, 1024.0))
       ->check(not_nan_check())
       ->capture_default_str();
+  app.add_option("--pack-angles", a.pack_angles,
+                 "horizon / skyline: rotations tried for the long charts that set the atlas's "
+                 "scale, evenly in [0, 90) degrees (1: only the minimum-area rectangle's)")
+      ->check(CLI::Range(1, 90))
+      ->capture_default_str();
   app.add_option("--layout", a.layout, "also draw the UV layout to FILE.svg or FILE.png");
   app.add_option("--render", a.render,
                  "also render the mesh in 3D colored by chart (the segmentation picture) to "
@@ -285,6 +290,7 @@ AtlasOptions atlas_options(const CommonArgs& a) {
   o.pack.method = diskify::parse_pack_method(a.pack);
   o.pack.resolution = a.resolution;
   o.pack.padding = a.padding;
+  o.pack.angles = a.pack_angles;
   o.pack.threads = a.threads;
   return o;
 }
@@ -513,6 +519,7 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
                   {"requested", a.pack},
                   {"resolution", a.resolution},
                   {"padding", a.padding},
+                  {"angles", a.pack_angles},
                   {"utilization", run.packing.utilization},
                   {"texel_scale", run.packing.scale},
                   {"grid_side", run.packing.grid_side},

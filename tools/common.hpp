@@ -78,6 +78,7 @@ struct CommonArgs {
   std::string param = "slim", boundary = "rounded", pack = "horizon", layout;
   int resolution = diskify::PackOptions{}.resolution;
   double padding = diskify::PackOptions{}.padding;
+  int pack_angles = diskify::PackOptions{}.angles;
   std::string render, checker;  ///< 3D pictures: by region, with a checker texture
   int picture_size = diskify::LayoutOptions{}.size;  ///< side of every picture
   double azimuth = diskify::RenderOptions{}.azimuth, elevation = diskify::RenderOptions{}.elevation;

@@ -40,6 +40,12 @@ struct PackOptions {
                           ///< every chart also stays padding / 2 texels from the square's edge
   int orientations = 4;   ///< turns tried per chart after it is rotated to its minimum-area
                           ///< rectangle: 1 (none), 2 (also 90 degrees) or 4 (0, 90, 180, 270)
+  /// Rotations tried (1..90) for a long chart (its longer side at least 0.6 times the side of
+  /// a square of all charts' area: the charts that set the scale), evenly in [0, 90) degrees
+  /// from its minimum-area rectangle, each with the `orientations` turns. They are tried, in
+  /// the first placement order only, once no order packed a scale without them, so a scale
+  /// that packs without them still packs the same way.
+  int angles = 6;
   /// horizon: up to this many charts (>= 0), small charts also drop into the holes under bigger
   /// ones; above, every outline rests on the ones below it. Searching the holes costs about
   /// charts x texel columns x chart width x holes per column per packing tried: 35-48 s for an
@@ -90,7 +96,8 @@ PackResult pack_grid(Mesh& mesh, const PackOptions& options = {});
 /// `orientations` turns: the one whose top ends lowest, ties to the leftmost. A scale fits when
 /// one of up to four orders packs (decreasing rectangle area, longer side, shorter side, chart
 /// area; ties by rectangle area, longer side, chart id), tried in that order; above 256 charts
-/// only the first order is used. Two charts are at
+/// only the first order is used; else when the first order packs with the long charts also
+/// turned by the `angles` rotations. Two charts are at
 /// least `padding` texels apart (in the max norm, hence also in the Euclidean norm), every UV is in
 /// [0,1]^2, and the same input gives bit-identical UVs. Throws diskify::Error(invalid_option) for
 /// options out of range or when the charts cannot fit at any scale (too many charts for the padding
