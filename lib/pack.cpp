@@ -578,8 +578,9 @@ class Packer {
  public:
   /// `holes`: outlines may drop into the holes under earlier footprints (horizon); otherwise
   /// every footprint rests on the ones below (skyline, and horizon above hole_charts charts).
-  /// `hole_budget`: once a packing's hole search has visited this many column intervals, its
-  /// remaining charts rest on the ones below.
+  /// `hole_budget`: once the hole search has visited this many column intervals since
+  /// reset_visits() (the packings of one scale share it), the remaining charts rest on the ones
+  /// below.
   Packer(const std::vector<Chart>& charts, int columns, double r, int orientations, bool rectangles,
          bool holes, double hole_budget)
       : charts_(charts),
@@ -600,7 +601,6 @@ class Packer {
            std::vector<Placement>& placements) {
     placements.assign(charts_.size(), Placement{});
     holes_ = search_holes_;
-    visits_ = 0;
     if (!holes_)
       horizon_.assign(static_cast<std::size_t>(columns_), 0.0);
     else
@@ -661,6 +661,8 @@ class Packer {
     }
     return true;
   }
+  /// Starts a new hole budget (per scale: its orders share one).
+  void reset_visits() { visits_ = 0; }
 
  private:
   using Intervals = std::vector<std::pair<double, double>>;  ///< sorted, disjoint [lo, hi]
@@ -764,7 +766,7 @@ class Packer {
   bool search_holes_;   ///< each packing starts searching the holes (horizon up to hole_charts)
   bool holes_ = false;  ///< this packing still searches them
   double hole_budget_;
-  mutable std::size_t visits_ = 0;  ///< column intervals the hole search visited this packing
+  mutable std::size_t visits_ = 0;  ///< column intervals the hole search visited this scale
   std::vector<double> horizon_, lo_, hi_;
   std::vector<Intervals> occupied_;
   std::vector<double> widest_gap_;  ///< per column: the tallest hole under its top
@@ -924,6 +926,7 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   auto evaluate = [&](Packer& packer, Trial& t, double scale) {
     t.scale = scale;
     t.fit = false;
+    packer.reset_visits();
     for (const std::vector<int>& order : orders)
       if (packer.run(scale * columns, order, 1, t.placements)) {
         t.fit = true;

@@ -52,11 +52,12 @@ struct PackOptions {
   /// unwelded STL soup of 4520 one-triangle charts, against 0.55 s resting, for a utilization of
   /// 0.38 instead of 0.30 (BENCHMARKS.md, "Packing thousands of charts").
   int hole_charts = 1000;
-  /// horizon: once one packing's hole search has visited more than hole_work x columns^2
-  /// column intervals (>= 0; columns = min(resolution, 2048)), its remaining charts rest on the
-  /// ones below. A count, not a clock, so the result stays deterministic. The shared meshes
-  /// stay under 18 x 1024^2 (truck); soups of 250-1000 one-triangle charts used 90-240 x 1024^2
-  /// per packing, 2.8-4.9 s in all (BENCHMARKS.md, "A budget for the hole search").
+  /// horizon: once the packings of one scale (every placement order tried at it, together)
+  /// have visited more than hole_work x columns^2 column intervals in the hole search (>= 0;
+  /// columns = min(resolution, 2048)), the remaining charts rest on the ones below. A count,
+  /// not a clock, so the result stays deterministic. Of the shared meshes only beast_quads
+  /// reaches it; soups of 250-1000 one-triangle charts used 90-240 x 1024^2 per packing, 2.8-4.9
+  /// s in all (BENCHMARKS.md, "A budget for the hole search", "One budget per scale").
   double hole_work = 32.0;
   /// skyline / horizon: threads (0 = the machine's cores; at most 2 are used): the search for
   /// the largest scale packs, next to each scale, the one it will likely try next, used only if
