@@ -58,6 +58,21 @@ diskify::Soup half_cylinder(int nu = 16, int nv = 8) {
   });
 }
 
+/// A finger: a tube of radius 1 and length `length`, open at z = 0, closed at the top by a fan
+/// to one apex (a disk whose fixed-boundary start squeezes the far end into a point).
+diskify::Soup finger(double length = 12.0, int nu = 12, int nv = 24) {
+  const double pi = 3.14159265358979323846;
+  diskify::Soup s = fixtures::grid(nu, nv, true, false, [&](int i, int j) {
+    const double u = 2 * pi * i / nu;
+    return Vec3(std::cos(u), std::sin(u), length * j / nv);
+  });
+  const int apex = static_cast<int>(s.points.size());
+  s.points.push_back(Vec3(0, 0, length + 1));
+  for (int i = 0; i < nu; ++i)
+    s.add_face({i * (nv + 1) + nv, ((i + 1) % nu) * (nv + 1) + nv, apex});
+  return s;
+}
+
 std::size_t flips(Mesh& mesh) {
   diskify::ParameterizeResult counts;
   diskify::count_uv_triangles(mesh, counts);
@@ -106,6 +121,37 @@ TEST_CASE("slim: the energy never rises with more iterations, and no triangle ev
       previous = r.slim_energy_end;
     }
   }
+}
+
+TEST_CASE("slim: a chart the isotropic proxy leaves squeezed goes on with the full proxy") {
+  const Mesh base = one_chart(finger());
+  ParameterizeOptions iso_only = slim(10);
+  iso_only.slim_full_proxy_from = std::numeric_limits<double>::infinity();
+  Mesh a = base;
+  const diskify::ParameterizeResult ra = diskify::parameterize(a, iso_only);
+  const double left = diskify::chart_distortions(a)[0];
+  CHECK(ra.slim_full_proxy == 0);
+  CHECK(left > 100.0);  // the isotropic proxy's 10 iterations leave the tip squeezed
+  Mesh b = base;
+  const diskify::ParameterizeResult rb = diskify::parameterize(b, slim(10));
+  const double rescued = diskify::chart_distortions(b)[0];
+  MESSAGE("finger: isotropic only " << left << ", then the full proxy " << rescued);
+  CHECK(rb.slim_full_proxy == 1);
+  CHECK(rb.flipped_triangles == 0);
+  CHECK(rb.slim_energy_end < ra.slim_energy_end);
+  CHECK(rescued < 0.1 * left);
+  // Below the threshold (slim's energy per area, less 4, of the map as it is) nothing changes:
+  // the same map, bit for bit.
+  ParameterizeOptions high = slim(10);
+  high.slim_full_proxy_from = ra.slim_energy_end;
+  Mesh c = base;
+  const diskify::ParameterizeResult rc = diskify::parameterize(c, high);
+  CHECK(rc.slim_full_proxy == 0);
+  CHECK(rc.slim_energy_end == ra.slim_energy_end);
+  ParameterizeOptions bad = slim(10);
+  bad.slim_full_proxy_from = std::numeric_limits<double>::quiet_NaN();
+  Mesh d = base;
+  CHECK_THROWS_AS(diskify::parameterize(d, bad), diskify::Error);
 }
 
 TEST_CASE("overlap: a flipped triangle and a boundary that crosses itself are found") {

@@ -145,6 +145,7 @@ int main(int argc, char** argv) {
   std::string slim_solver = diskify::to_string(diskify::ParameterizeOptions{}.slim_solver);
   double slim_cg_tolerance = diskify::ParameterizeOptions{}.slim_cg_tolerance;
   int slim_amg_from = diskify::ParameterizeOptions{}.slim_amg_min_vertices;
+  double slim_full_proxy_from = diskify::ParameterizeOptions{}.slim_full_proxy_from;
   std::uint64_t seed = 0;
   app.add_option("INPUTS", inputs, "mesh files and/or folders (every .obj .off .ply .stl inside)")
       ->required();
@@ -238,6 +239,12 @@ int main(int argc, char** argv) {
                  "slim with --slim-solver auto: charts of at least this many vertices use amg")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--slim-full-proxy-from", slim_full_proxy_from,
+                 "slim, isotropic proxy: a chart still this distorted after its iterations goes "
+                 "on with the full proxy (inf: never)")
+      ->check(CLI::Range(0.0, std::numeric_limits<double>::infinity()))
+      ->check(tools::not_nan_check())
+      ->capture_default_str();
   app.add_option("--threads", threads,
                  "threads that unwrap charts at once (0 = the machine's cores)")
       ->check(CLI::Range(0, 4096))
@@ -286,6 +293,7 @@ int main(int argc, char** argv) {
     base_atlas.parameterize.slim_solver = diskify::parse_slim_solver(slim_solver);
     base_atlas.parameterize.slim_cg_tolerance = slim_cg_tolerance;
     base_atlas.parameterize.slim_amg_min_vertices = slim_amg_from;
+    base_atlas.parameterize.slim_full_proxy_from = slim_full_proxy_from;
     base_atlas.split.max_distortion =
         tools::parse_max_distortion(max_distortion, base_atlas.parameterize.method);
     base_atlas.split.warm_start = warm_start;

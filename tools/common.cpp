@@ -482,7 +482,7 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
         {"factorizations", p.slim_factorizations}, {"skipped", p.slim_skipped},
         {"energy_start", p.slim_energy_start},     {"energy_end", p.slim_energy_end},
         {"amg_charts", p.slim_amg_charts},         {"cg_iterations", p.slim_cg_iterations},
-        {"amg_fallbacks", p.slim_amg_fallbacks}};
+        {"amg_fallbacks", p.slim_amg_fallbacks},   {"full_proxy", p.slim_full_proxy}};
   const auto& sp = run.split;
   auto finite = [](double x) -> nlohmann::json {
     if (std::isinf(x)) return "inf";

@@ -88,6 +88,15 @@ struct ParameterizeOptions {
   int slim_memory = 0;            ///< slim: L-BFGS pairs that correct a stale proxy (>= 0)
   SlimProxy slim_proxy = SlimProxy::isotropic;     ///< slim: the quadratic proxy
   SlimSolver slim_solver = SlimSolver::automatic;  ///< slim: how the isotropic proxy is solved
+  /// slim with the isotropic proxy: a chart still this distorted after its iterations (its
+  /// energy per unit 3D area minus 4, at the map's own scale; >= 0, +inf: never) and under
+  /// slim_amg_min_vertices vertices
+  /// goes on, for up to slim_iterations more, with SLIM's full proxy. The isotropic proxy's one
+  /// weight per triangle stalls on squeezed maps, whose Jacobians stretch one way thousands of
+  /// times more than the other (cow: charts left at distortion 6e4 after 10 iterations, 41
+  /// with the full proxy; BENCHMARKS.md, "The full proxy for squeezed maps"). A chart stopped
+  /// by slim_give_up does not go on.
+  double slim_full_proxy_from = 100.0;
   /// slim with amg: conjugate gradients stop at this residual relative to the right-hand side.
   double slim_cg_tolerance = 1e-4;
   /// slim with SlimSolver::automatic: charts of at least this many vertices solve the proxy
@@ -145,6 +154,9 @@ struct ParameterizeResult {
   std::size_t slim_cg_iterations = 0;   ///< conjugate-gradient iterations of those solves
   std::size_t slim_amg_fallbacks = 0;   ///< amg charts finished with the direct factorization
   std::size_t slim_guarded = 0;         ///< SLIM charts optimized again with overlap-free steps
+  /// SLIM charts the isotropic proxy left squeezed (ParameterizeOptions::slim_full_proxy_from),
+  /// continued with the full proxy.
+  std::size_t slim_full_proxy = 0;
   std::size_t slim_skipped = 0;  ///< charts whose start had a non-positive triangle (not optimized)
   /// SLIM: symmetric Dirichlet energy per unit 3D area (>= 4, 4 = isometric), area-weighted mean
   /// over the charts, of the scaled start and of the result.

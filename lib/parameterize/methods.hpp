@@ -124,6 +124,7 @@ struct SlimStats {
   std::size_t cg_iterations = 0;  ///< their conjugate-gradient iterations
   std::size_t amg_fallbacks = 0;  ///< amg charts finished by the direct factorization
   std::size_t given_up = 0;       ///< charts stopped by ParameterizeOptions::slim_give_up
+  std::size_t full_proxy = 0;     ///< charts the isotropic proxy left squeezed, continued
   double energy_start = 0.0;      ///< energy of the scaled starts, summed over optimized charts
   double energy_end = 0.0;        ///< the same at the end
   double area = 0.0;              ///< 3D area of the optimized charts
@@ -138,6 +139,7 @@ struct SlimStats {
     cg_iterations += o.cg_iterations;
     amg_fallbacks += o.amg_fallbacks;
     given_up += o.given_up;
+    full_proxy += o.full_proxy;
     energy_start += o.energy_start;
     energy_end += o.energy_end;
     area += o.area;

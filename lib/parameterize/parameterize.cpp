@@ -223,6 +223,9 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   if (options.slim_iterations < 0)
     throw Error(ErrorCode::invalid_option, "slim_iterations must be >= 0 (got " +
                                                std::to_string(options.slim_iterations) + ")");
+  if (!(options.slim_full_proxy_from >= 0.0))
+    throw Error(ErrorCode::invalid_option, "slim_full_proxy_from must be >= 0 (got " +
+                                               std::to_string(options.slim_full_proxy_from) + ")");
   if (!(options.slim_give_up >= 0.0) || options.slim_give_up_min_vertices < 0)
     throw Error(ErrorCode::invalid_option,
                 "slim_give_up and slim_give_up_min_vertices must be >= 0 (got " +
@@ -590,6 +593,7 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   result.slim_halvings = slim_stats.halvings;
   result.slim_factorizations = slim_stats.factorizations;
   result.slim_guarded = slim_stats.guarded;
+  result.slim_full_proxy = slim_stats.full_proxy;
   result.slim_amg_charts = slim_stats.amg_charts;
   result.slim_cg_iterations = slim_stats.cg_iterations;
   result.slim_amg_fallbacks = slim_stats.amg_fallbacks;
@@ -649,6 +653,7 @@ void accumulate(ParameterizeResult& total, const ParameterizeResult& r) {
   total.slim_halvings += r.slim_halvings;
   total.slim_factorizations += r.slim_factorizations;
   total.slim_guarded += r.slim_guarded;
+  total.slim_full_proxy += r.slim_full_proxy;
   total.slim_amg_charts += r.slim_amg_charts;
   total.slim_cg_iterations += r.slim_cg_iterations;
   total.slim_amg_fallbacks += r.slim_amg_fallbacks;

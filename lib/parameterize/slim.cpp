@@ -690,7 +690,7 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
   const bool give_up =
       std::isfinite(options.slim_give_up) && n >= options.slim_give_up_min_vertices;
 
-  const bool iso = options.slim_proxy == SlimProxy::isotropic;
+  bool iso = options.slim_proxy == SlimProxy::isotropic;
   if (iso)
     problem.build_isotropic_pattern();
   else
@@ -768,6 +768,7 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
   std::vector<double> alpha(s.history_s.size());
   // Minimizes from x (energy e); with `guarded`, every accepted point keeps the boundary simple.
   // Returns false if a factorization fails.
+  bool stopped_early = false;  // by the give-up rule
   auto minimize = [&](bool guarded) {
     total_gradient(x, g);         // the barrier's pairs are x's: e = total_energy(x) came last
     int stored = 0, newest = -1;  // ring buffer of (s, y) pairs
@@ -842,6 +843,7 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
         const double r = std::clamp(decrease / last_decrease, 0.0, kGiveUpRatio);
         if ((e - decrease * r / (1.0 - r)) / total_area - 4.0 > options.slim_give_up) {
           ++stats.given_up;
+          stopped_early = true;
           break;
         }
       }
@@ -850,6 +852,18 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
     return true;
   };
   if (!minimize(can_guard)) return false;
+  // The isotropic proxy stalls on a squeezed map: its one weight per triangle cannot follow
+  // Jacobians stretched thousands of times more one way than the other (cow: 543 iterations,
+  // 214 halvings, charts still at 6e4). A chart that ends that far from isometric goes on with
+  // SLIM's proxy, which weights each direction apart, if it is small enough to factor that.
+  if (iso && !stopped_early && n < options.slim_amg_min_vertices &&
+      e / total_area - 4.0 > options.slim_full_proxy_from) {
+    iso = false;
+    analyzed = false;
+    problem.build_pattern();
+    ++stats.full_proxy;
+    if (!minimize(can_guard)) return false;
+  }
   if (can_guard) ++stats.guarded;
   for (int i = 0; i < n; ++i) uv[i] = Vec2(x[2 * i], x[2 * i + 1]);
   stats.energy_end += barrier_on ? problem.energy(x) : e;
