@@ -258,6 +258,17 @@ diskify::PackOptions options_for(PackMethod method, int resolution = 256, double
   return o;
 }
 
+/// Corners whose UVs differ, bit for bit, between two copies of one mesh.
+int differing_uvs(Mesh& a, Mesh& b) {
+  auto ua = diskify::halfedge_uv(a);
+  auto ub = diskify::halfedge_uv(b);
+  int differ = 0;
+  for (FaceHandle f : a.faces())
+    for (HalfedgeHandle h : a.fh_range(f))
+      if (std::memcmp(ua[h].data(), ub[h].data(), 2 * sizeof(double)) != 0) ++differ;
+  return differ;
+}
+
 /// The segmentation pipeline on the bundled mesh, up to Tutte.
 Mesh spot_charts() {
   const diskify::Soup soup = diskify::read_soup(DISKIFY_SOURCE_DIR "/data/spot.obj");
@@ -498,13 +509,7 @@ TEST_CASE("pack: charts too short to set the scale are not turned further") {
   const auto rb = diskify::pack(b, o);
   CHECK(ra.attempts == rb.attempts);
   CHECK(std::memcmp(&ra.scale, &rb.scale, sizeof(double)) == 0);
-  auto ua = diskify::halfedge_uv(a);
-  auto ub = diskify::halfedge_uv(b);
-  int differ = 0;
-  for (FaceHandle f : a.faces())
-    for (HalfedgeHandle h : a.fh_range(f))
-      if (std::memcmp(ua[h].data(), ub[h].data(), 2 * sizeof(double)) != 0) ++differ;
-  CHECK(differ == 0);
+  CHECK(differing_uvs(a, b) == 0);
 }
 
 TEST_CASE("pack: orientation is kept (no mirrored charts)") {
@@ -536,13 +541,7 @@ TEST_CASE("pack: deterministic, bit-identical UVs, for every thread count") {
       CHECK(ra.attempts == rb.attempts);
       CHECK(std::memcmp(&ra.utilization, &rb.utilization, sizeof(double)) == 0);
       CHECK(std::memcmp(&ra.scale, &rb.scale, sizeof(double)) == 0);
-      auto ua = diskify::halfedge_uv(a);
-      auto ub = diskify::halfedge_uv(b);
-      int differ = 0;
-      for (FaceHandle f : a.faces())
-        for (HalfedgeHandle h : a.fh_range(f))
-          if (std::memcmp(ua[h].data(), ub[h].data(), 2 * sizeof(double)) != 0) ++differ;
-      CHECK(differ == 0);
+      CHECK(differing_uvs(a, b) == 0);
     }
   Mesh mesh = spot_charts();
   auto o = options_for(PackMethod::horizon, 1024);
