@@ -173,7 +173,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   int pack_angles = diskify::PackOptions{}.angles;
   app.add_option("--pack-angles", pack_angles,
-                 "skyline / horizon: rotations tried per chart, evenly in [0, 90) degrees")
+                 "skyline / horizon: rotations tried for the long charts that set the atlas's "
+                 "scale, evenly in [0, 90) degrees (1: only the minimum-area rectangle's)")
       ->check(CLI::Range(1, 90))
       ->capture_default_str();
   app.add_option("--write-dir", write_dir,

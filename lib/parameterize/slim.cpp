@@ -859,6 +859,7 @@ bool run_slim(const Chart& c, const ParameterizeOptions& options, Workspace& ws,
   if (iso && !stopped_early && n < options.slim_amg_min_vertices &&
       e / total_area - 4.0 > options.slim_full_proxy_from) {
     iso = false;
+    use_amg = false;  // amg solves the isotropic proxy only (SlimSolver::amg on a small chart)
     analyzed = false;
     problem.build_pattern();
     ++stats.full_proxy;
