@@ -213,8 +213,13 @@ constexpr int kMaxOrderedCharts = 256;
 constexpr double kMaxAreaDensityRatio = 1e3;
 /// Charts whose longer side is at least this fraction of the side of a square of all charts'
 /// area try PackOptions::angles rotations (all 26 shared meshes at 6 angles: utilization 0.576
-/// -> 0.604 with the first order; BENCHMARKS.md, "Rotated long charts").
+/// -> 0.611; BENCHMARKS.md, "Rotated long charts").
 constexpr double kLongChart = 0.6;
+/// The rotated packing tries every placement order up to this many charts, the first above:
+/// few charts gain most from the order (spot 0.449 -> 0.510, turbineblade 0.638 -> 0.665), and
+/// with more, the extra orders cost more than they gain (cow, 42 charts: pack 0.56 -> 1.05 s
+/// for nothing).
+constexpr int kRotatedOrderCharts = 16;
 /// A UV may leave [0,1] by this much through rounding before it is clamped; more is a bug.
 constexpr double kClampSlack = 1e-9;
 
@@ -932,10 +937,15 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
         t.fit = true;
         return;
       }
-    // Then the long charts' further rotations, in the first order only: a superset of
-    // choices, but a greedy packing may end worse with it, so it never replaces a fit.
-    if (max_frames > 1 && packer.run(scale * columns, orders.front(), max_frames, t.placements))
-      t.fit = true;
+    // Then the long charts' further rotations: a superset of choices, but a greedy packing may
+    // end worse with it, so it never replaces a fit. In every order up to kRotatedOrderCharts
+    // charts, else in the first only.
+    if (max_frames > 1)
+      for (std::size_t i = 0; i < (k <= kRotatedOrderCharts ? orders.size() : 1); ++i)
+        if (packer.run(scale * columns, orders[i], max_frames, t.placements)) {
+          t.fit = true;
+          return;
+        }
   };
   Trial now, ahead;  // ahead: the speculative packing, for the next fits() call
   std::vector<Placement> best;

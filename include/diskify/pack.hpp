@@ -42,9 +42,9 @@ struct PackOptions {
                           ///< rectangle: 1 (none), 2 (also 90 degrees) or 4 (0, 90, 180, 270)
   /// Rotations tried (1..90) for a long chart (its longer side at least 0.6 times the side of
   /// a square of all charts' area: the charts that set the scale), evenly in [0, 90) degrees
-  /// from its minimum-area rectangle, each with the `orientations` turns. They are tried, in
-  /// the first placement order only, once no order packed a scale without them, so a scale
-  /// that packs without them still packs the same way.
+  /// from its minimum-area rectangle, each with the `orientations` turns. They are tried (in
+  /// every placement order again up to 16 charts, in the first above) once no order packed a
+  /// scale without them, so a scale that packs without them still packs the same way.
   int angles = 6;
   /// horizon: up to this many charts (>= 0), small charts also drop into the holes under bigger
   /// ones; above, every outline rests on the ones below it. Searching the holes costs about
@@ -97,8 +97,8 @@ PackResult pack_grid(Mesh& mesh, const PackOptions& options = {});
 /// `orientations` turns: the one whose top ends lowest, ties to the leftmost. A scale fits when
 /// one of up to four orders packs (decreasing rectangle area, longer side, shorter side, chart
 /// area; ties by rectangle area, longer side, chart id), tried in that order; above 256 charts
-/// only the first order is used; else when the first order packs with the long charts also
-/// turned by the `angles` rotations. Two charts are at
+/// only the first order is used; else when one of them (the first only above 16 charts) packs
+/// with the long charts also turned by the `angles` rotations. Two charts are at
 /// least `padding` texels apart (in the max norm, hence also in the Euclidean norm), every UV is in
 /// [0,1]^2, and the same input gives bit-identical UVs. Throws diskify::Error(invalid_option) for
 /// options out of range or when the charts cannot fit at any scale (too many charts for the padding
