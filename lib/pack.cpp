@@ -248,6 +248,7 @@ struct Chart {
   double area = 0.0;              ///< UV area in density units (= 3D area for ordinary charts)
   std::vector<Segment> segments;  ///< distinct UV edges, in the local frame
   std::vector<Frame> frames;      ///< rotations tried: frames[0] is the identity
+  std::vector<Vec2> hull;         ///< convex hull of the rasterized corners, in the local frame
 
   /// Width and height of orientation o = 4 x frame + quarter turns.
   double width(int o) const {
@@ -463,14 +464,17 @@ Chart make_chart(Mesh& mesh, const OpenMesh::FProp<int>& region, const OpenMesh:
   chart.frames.resize(1);
   chart.frames[0].w = chart.w;
   chart.frames[0].h = chart.h;
+  chart.hull.reserve(hull.size());
+  for (const Vec2& p : hull)
+    chart.hull.emplace_back(chart.c * p[0] - chart.s * p[1] - chart.origin[0],
+                            chart.s * p[0] + chart.c * p[1] - chart.origin[1]);
   return chart;
 }
 
 /// Adds the frames turned by j x 90 / angles degrees (j = 1 .. angles - 1) from the minimum-area
-/// rectangle; each frame's box from every corner, as it will be placed.
-void add_frames(Chart& chart, Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, int angles) {
-  using OpenMesh::FaceHandle;
-  using OpenMesh::HalfedgeHandle;
+/// rectangle; each frame's box from the chart's convex hull (every corner lies in it, up to
+/// rounding, which the final clamp to [0,1]^2 absorbs).
+void add_frames(Chart& chart, int angles) {
   const double inf = std::numeric_limits<double>::infinity();
   chart.frames.resize(static_cast<std::size_t>(angles));
   for (int j = 1; j < angles; ++j) {
@@ -479,19 +483,17 @@ void add_frames(Chart& chart, Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, int a
     fr.c = std::cos(a);
     fr.s = std::sin(a);
     double fx = inf, fy = inf;
-    for (int i = 0; i < chart.n_faces; ++i)
-      for (HalfedgeHandle h : mesh.fh_range(FaceHandle(chart.faces[i]))) {
-        const Vec2 q = in_frame(fr, chart.local(uv[h]), false);
-        fx = std::min(fx, q[0]);
-        fy = std::min(fy, q[1]);
-      }
+    for (const Vec2& p : chart.hull) {
+      const Vec2 q = in_frame(fr, p, false);
+      fx = std::min(fx, q[0]);
+      fy = std::min(fy, q[1]);
+    }
     fr.origin = Vec2(fx, fy);
-    for (int i = 0; i < chart.n_faces; ++i)
-      for (HalfedgeHandle h : mesh.fh_range(FaceHandle(chart.faces[i]))) {
-        const Vec2 q = in_frame(fr, chart.local(uv[h]), false);
-        fr.w = std::max(fr.w, q[0]);
-        fr.h = std::max(fr.h, q[1]);
-      }
+    for (const Vec2& p : chart.hull) {
+      const Vec2 q = in_frame(fr, p, false);
+      fr.w = std::max(fr.w, q[0]);
+      fr.h = std::max(fr.h, q[1]);
+    }
   }
 }
 
@@ -896,8 +898,7 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   // Further rotations only for the charts long enough next to the atlas to set its scale.
   std::size_t max_frames = 1;
   for (Chart& c : charts) {
-    if (std::max(c.w, c.h) >= kLongChart * std::sqrt(total_area))
-      add_frames(c, mesh, uv, options.angles);
+    if (std::max(c.w, c.h) >= kLongChart * std::sqrt(total_area)) add_frames(c, options.angles);
     max_frames = std::max(max_frames, c.frames.size());
   }
   double widest = 0.0, longest = 0.0;
