@@ -587,9 +587,9 @@ class Packer {
   /// every footprint rests on the ones below (skyline, and horizon above hole_charts charts).
   /// `hole_budget`: once the hole search has visited this many column intervals since
   /// reset_visits() (the packings of one scale share it), the remaining charts rest on the ones
-  /// below.
+  /// below. `max_frames`: the most frames any chart has.
   Packer(const std::vector<Chart>& charts, int columns, double r, int orientations, bool rectangles,
-         bool holes, double hole_budget)
+         bool holes, double hole_budget, std::size_t max_frames)
       : charts_(charts),
         columns_(columns),
         r_(r),
@@ -597,11 +597,8 @@ class Packer {
         rectangles_(rectangles),
         search_holes_(holes && !rectangles),
         hole_budget_(hole_budget),
-        dead_(2.0 * r + kRasterSlack) {
-    std::size_t frames = 1;
-    for (const Chart& c : charts) frames = std::max(frames, c.frames.size());
-    profiles_.resize(4 * frames);
-  }
+        dead_(2.0 * r + kRasterSlack),
+        profiles_(4 * max_frames) {}
 
   /// `frames`: each chart tries at most this many of its frames.
   bool run(double f, const std::vector<int>& order, std::size_t frames,
@@ -923,7 +920,8 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
       static_cast<std::size_t>(threads),
       Packer(charts, columns, r, options.orientations, options.method == PackMethod::skyline,
              k <= options.hole_charts,
-             options.hole_work * static_cast<double>(columns) * static_cast<double>(columns)));
+             options.hole_work * static_cast<double>(columns) * static_cast<double>(columns),
+             max_frames));
   struct Trial {
     double scale = -1.0;  ///< < 0: none
     bool fit = false;
