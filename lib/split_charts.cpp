@@ -63,6 +63,22 @@ ChartMeasure measure_chart(Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, const in
   return m;
 }
 
+/// The 3D length of the edges between the face sets a and b (b's faces are marked in `mark`,
+/// a scratch array over the mesh's faces, and set back to `unmarked`).
+double seam_length(const Mesh& mesh, const std::vector<int>& a, const std::vector<int>& b,
+                   std::vector<int>& mark, int unmarked) {
+  constexpr int kMarked = -3;
+  for (int f : b) mark[f] = kMarked;
+  double length = 0.0;
+  for (int f : a)
+    for (auto h : mesh.fh_range(FaceHandle(f))) {
+      const FaceHandle o = mesh.opposite_face_handle(h);
+      if (o.is_valid() && mark[o.idx()] == kMarked) length += mesh.calc_edge_length(h);
+    }
+  for (int f : b) mark[f] = unmarked;
+  return length;
+}
+
 enum class Reason { distortion, overlap, squeeze };
 
 struct Flagged {
@@ -81,6 +97,11 @@ void check_options(const SplitChartsOptions& o) {
     bad("squeeze fraction must be in [0, 1), got " + std::to_string(o.squeeze_fraction));
   if (o.max_rounds < 0) bad("max_rounds must be >= 0, got " + std::to_string(o.max_rounds));
   if (!(o.give_up >= 1.0)) bad("give_up must be >= 1, got " + std::to_string(o.give_up));
+  if (!(o.short_split >= 0.0) || !std::isfinite(o.short_split))
+    bad("short_split must be a number >= 0, got " + std::to_string(o.short_split));
+  if (!(o.short_split_progress >= 0.0) || !std::isfinite(o.short_split_progress))
+    bad("short_split_progress must be a number >= 0, got " +
+        std::to_string(o.short_split_progress));
 }
 
 }  // namespace
@@ -148,6 +169,9 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
   std::vector<FaceTerms> terms;
   std::vector<int> labels, cell_of;
   std::vector<double> distortion;
+  // Per chart: the distortion of the chart it was split from, if that split was the short one
+  // (SplitChartsOptions::short_split), else 0.
+  std::vector<double> short_parent;
 
   detail::FacesByRegion groups = detail::group_faces_by_region(mesh, region);
   int k = groups.regions();
@@ -253,6 +277,28 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
       }
       const std::uint64_t base = options.seed ^ (0x9E3779B97F4A7C15ull * (result.rounds + 1)) ^
                                  (0xBF58476D1CE4E5B9ull * static_cast<std::uint64_t>(r));
+      // The short split (distortion splits only): the seeded Voronoi split instead, if both its
+      // sides are disks and its seam is much shorter. Not in the last round (no later round could
+      // split a piece whose bisector missed the distortion), nor for a piece of a short split that
+      // did not bring the distortion down enough (SplitChartsOptions::short_split_progress).
+      bool short_taken = false;
+      const bool short_allowed =
+          fl.reason == Reason::distortion &&
+          static_cast<int>(result.rounds) + 1 < options.max_rounds &&
+          (r >= static_cast<int>(short_parent.size()) || short_parent[r] == 0.0 ||
+           distortion[r] <= options.short_split_progress * short_parent[r]);
+      if (found && options.short_split > 0.0 && short_allowed &&
+          sides_from_voronoi(base, fl.seed_face) && topology.is_disk(side0) &&
+          topology.is_disk(side1) &&
+          seam_length(mesh, side0, side1, labels, r) <
+              options.short_split * seam_length(mesh, first0, first1, labels, r)) {
+        first0 = side0;
+        first1 = side1;
+        short_taken = true;
+      } else if (found) {
+        side0 = first0;
+        side1 = first1;
+      }
       for (int attempt = 0; attempt < 4 && !found; ++attempt) {
         if (!sides_from_voronoi(base + static_cast<std::uint64_t>(attempt),
                                 attempt == 0 ? fl.seed_face : -1))
@@ -291,6 +337,8 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
         }
         const int id = kept ? k++ : r;
         kept = true;
+        if (short_parent.size() <= static_cast<std::size_t>(id)) short_parent.resize(id + 1, 0.0);
+        short_parent[id] = short_taken ? distortion[r] : 0.0;
         for (int f : piece) region[FaceHandle(f)] = id;
         changed.push_back(id);
       }

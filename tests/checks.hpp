@@ -159,6 +159,20 @@ inline std::vector<int> labels(diskify::Mesh& mesh) {
   return out;
 }
 
+/// Independent recount: total 3D length of the interior edges between two labels.
+inline double boundary_length(const diskify::Mesh& mesh, const std::vector<int>& labels) {
+  double length = 0.0;
+  for (auto e : mesh.edges()) {
+    if (mesh.is_boundary(e)) continue;
+    auto h = mesh.halfedge_handle(e, 0);
+    if (labels[std::size_t(mesh.face_handle(h).idx())] !=
+        labels[std::size_t(mesh.opposite_face_handle(h).idx())])
+      length +=
+          (mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h))).norm();
+  }
+  return length;
+}
+
 /// Every face has a label in [0, k) for the k the labels span, every label is used, and every
 /// region is a disk by the independent check. Returns k, or -1 on any failure.
 inline int check_disk_partition(const diskify::Mesh& mesh, const std::vector<int>& labels) {

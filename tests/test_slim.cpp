@@ -258,6 +258,76 @@ TEST_CASE("split_charts: every chart under the bound, every chart a disk, no ove
   CHECK(none.charts == before.size());
 }
 
+TEST_CASE("split_charts: the short split cuts across a long chart, not along it") {
+  // A 12 x 1 strip with a bump near one end: the distortion is at the bump, so the split along
+  // the boundary runs from the end's boundary to the far end, lengthwise; the seeded Voronoi
+  // split's bisector crosses the strip, at a twelfth of the length.
+  auto strip = [] {
+    return one_chart(fixtures::grid(48, 4, false, false, [](int i, int j) {
+      const double x = 0.25 * i, y = 0.25 * j;
+      const double r2 = (x - 1.5) * (x - 1.5) + (y - 0.5) * (y - 0.5);
+      return Vec3(x, y, 0.6 * std::exp(-r2 / 0.25));
+    }));
+  };
+  const ParameterizeOptions param = slim();
+  auto split = [&](double short_split, int rounds, Mesh& mesh) {
+    diskify::parameterize(mesh, param);
+    diskify::SplitChartsOptions options;
+    options.max_distortion = 0.01;
+    options.max_rounds = rounds;
+    options.short_split = short_split;
+    return diskify::split_charts(mesh, param, options);
+  };
+  Mesh along = strip(), across = strip();
+  const diskify::SplitChartsResult a = split(0.0, 2, along), b = split(0.5, 2, across);
+  CHECK(a.distortion_splits >= 1);
+  CHECK(b.distortion_splits >= 1);
+  const double along_seam = checks::boundary_length(along, checks::labels(along));
+  const double across_seam = checks::boundary_length(across, checks::labels(across));
+  CAPTURE(along_seam);
+  CAPTURE(across_seam);
+  CHECK(across_seam < 0.6 * along_seam);
+  // The far half, without the bump, is one chart after the short split (the bump's half is
+  // split again, along its boundary, in the last round), and cut lengthwise without it.
+  auto far_half_labels = [](Mesh& m) {
+    std::vector<int> far;
+    auto region = diskify::face_region(m);
+    for (auto f : m.faces())
+      if (checks::centroid(m, f)[0] > 7.0) far.push_back(region[f]);
+    std::sort(far.begin(), far.end());
+    far.erase(std::unique(far.begin(), far.end()), far.end());
+    return far.size();
+  };
+  CHECK(far_half_labels(across) == 1);
+  CHECK(far_half_labels(along) > 1);
+  for (Mesh* m : {&along, &across}) {
+    CHECK(checks::check_disk_partition(*m, checks::labels(*m)) > 1);
+    CHECK(flips(*m) == 0);
+    CHECK(diskify::find_chart_overlaps(*m).empty());
+  }
+  // The last round always splits along the boundary: with one round, the same UVs either way.
+  Mesh one_along = strip(), one_across = strip();
+  split(0.0, 1, one_along);
+  split(0.5, 1, one_across);
+  CHECK(checks::labels(one_along) == checks::labels(one_across));
+  auto uv_a = diskify::halfedge_uv(one_along);
+  auto uv_b = diskify::halfedge_uv(one_across);
+  bool same = true;
+  for (auto h : one_along.halfedges())
+    if (!one_along.is_boundary(h)) same = same && uv_a[h] == uv_b[h];
+  CHECK(same);
+  // Out of range.
+  for (double bad : {-1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    Mesh m = strip();
+    diskify::SplitChartsOptions o;
+    o.short_split = bad;
+    CHECK_THROWS_AS(diskify::split_charts(m, param, o), diskify::Error);
+    o = {};
+    o.short_split_progress = bad;
+    CHECK_THROWS_AS(diskify::split_charts(m, param, o), diskify::Error);
+  }
+}
+
 TEST_CASE("slim: a chart that cannot come within slim_give_up stops early, and is finished") {
   // Two hemispheres of 1,283 vertices: their least distortion is far above 0.01.
   Mesh base = diskify::repair(fixtures::icosphere(4)).mesh;

@@ -38,19 +38,7 @@ std::vector<int> grid_labels(const Mesh& mesh, const std::function<int(int, int)
   return labels;
 }
 
-/// Independent recount: total length of the interior edges between two labels.
-double boundary_length(const Mesh& mesh, const std::vector<int>& labels) {
-  double length = 0.0;
-  for (auto e : mesh.edges()) {
-    if (mesh.is_boundary(e)) continue;
-    auto h = mesh.halfedge_handle(e, 0);
-    if (labels[std::size_t(mesh.face_handle(h).idx())] !=
-        labels[std::size_t(mesh.opposite_face_handle(h).idx())])
-      length +=
-          (mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h))).norm();
-  }
-  return length;
-}
+using checks::boundary_length;
 
 /// What straightening must keep: the regions around every vertex that is a junction (three or
 /// more regions) or lies on the mesh boundary, the label of every face with a mesh-boundary edge,

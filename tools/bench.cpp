@@ -138,6 +138,7 @@ int main(int argc, char** argv) {
   std::string seam_weight = "none";
   bool warm_start = false;
   double give_up = diskify::SplitChartsOptions{}.give_up;
+  double short_split = diskify::SplitChartsOptions{}.short_split;
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
   int threads = diskify::ParameterizeOptions{}.threads;
@@ -221,6 +222,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, std::numeric_limits<double>::infinity()))
       ->check(tools::not_nan_check())
       ->capture_default_str();
+  app.add_option("--short-split", short_split,
+                 "segment pipeline: take the seeded Voronoi split of a chart instead of the split "
+                 "along its boundary when its seam is shorter than this fraction of the other's "
+                 "(0: never)")
+      ->check(CLI::Range(0.0, 1e9))
+      ->check(tools::not_nan_check())
+      ->capture_default_str();
   app.add_flag("--warm-start", warm_start,
                "slim: unwrap the pieces of a split chart from the chart's map, not from a fresh "
                "start (to measure the warm start)");
@@ -299,6 +307,7 @@ int main(int argc, char** argv) {
         tools::parse_max_distortion(max_distortion, base_atlas.parameterize.method);
     base_atlas.split.warm_start = warm_start;
     base_atlas.split.give_up = give_up;
+    base_atlas.split.short_split = short_split;
     base_atlas.cones.seam_weight = tools::parse_seam_weight(seam_weight);
     diskify::CutOptions base;
     base.graph.weight = diskify::parse_boundary_weight(weight);
