@@ -108,7 +108,7 @@ void add_common_options(CLI::App& app, CommonArgs& args, const std::string& defa
 /// slim, none (+inf) for the other methods (their maps are not optimized, so a bound would
 /// only multiply charts).
 double default_max_distortion(diskify::ParamMethod method);
-inline constexpr double kDefaultMaxDistortion = 0.25;
+inline constexpr double kDefaultMaxDistortion = 0.35;
 
 /// Parses --max-distortion: a number >= 0, "none" (+inf) or "auto" (default_max_distortion).
 double parse_max_distortion(const std::string& value, diskify::ParamMethod method);
