@@ -64,8 +64,9 @@ struct SplitChartsOptions {
   /// chart. So when it gives two disks, the
   /// farthest-point Voronoi split seeded at the same face is tried too, and taken if its two
   /// sides are disks and its seam is shorter than short_split x the boundary split's (3D
-  /// lengths, before straightening; 0: never). BENCHMARKS.md, "The short split": at the bound
-  /// 0.25, mean cut length 7.54 -> 7.x, utilization 0.612 -> 0.6xx.
+  /// lengths, before straightening; 0: never). BENCHMARKS.md, "The short split": over the
+  /// shared meshes at the bound 0.25, mean cut length 7.54 -> 7.21 and utilization
+  /// 0.612 -> 0.630, for 23.7 -> 24.7 charts and the same distortion.
   double short_split = 0.5;
   /// A piece of a short split is split the short way again only if its distortion is at most
   /// short_split_progress x that of the chart it came from: otherwise the bisector missed the
