@@ -65,8 +65,8 @@ ChartMeasure measure_chart(Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, const in
 
 /// The 3D length of the edges between the face sets a and b (b's faces are marked in `mark`,
 /// a scratch array over the mesh's faces, and set back to `unmarked`).
-double seam_length(const Mesh& mesh, const std::vector<int>& a, const std::vector<int>& b,
-                   std::vector<int>& mark, int unmarked) {
+double seam_between(const Mesh& mesh, const std::vector<int>& a, const std::vector<int>& b,
+                    std::vector<int>& mark, int unmarked) {
   constexpr int kMarked = -3;
   for (int f : b) mark[f] = kMarked;
   double length = 0.0;
@@ -290,8 +290,8 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
       if (found && options.short_split > 0.0 && short_allowed &&
           sides_from_voronoi(base, fl.seed_face) && topology.is_disk(side0) &&
           topology.is_disk(side1) &&
-          seam_length(mesh, side0, side1, labels, r) <
-              options.short_split * seam_length(mesh, first0, first1, labels, r)) {
+          seam_between(mesh, side0, side1, labels, r) <
+              options.short_split * seam_between(mesh, first0, first1, labels, r)) {
         first0 = side0;
         first1 = side1;
         short_taken = true;
