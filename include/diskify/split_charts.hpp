@@ -61,19 +61,20 @@ struct SplitChartsOptions {
   /// The short split, for charts split for their distortion. The split along the boundary
   /// (split_charts) runs lengthwise through the chart, which is what a squeezed protrusion
   /// needs, but across a chart that is long for another reason it leaves a seam as long as the
-  /// chart. So when it gives two disks, the
-  /// farthest-point Voronoi split seeded at the same face is tried too, and taken if its two
-  /// sides are disks and its seam is shorter than short_split x the boundary split's (3D
-  /// lengths, before straightening; 0: never). BENCHMARKS.md, "The short split": over the
-  /// shared meshes at the bound 0.25, mean cut length 7.54 -> 7.21 and utilization
-  /// 0.612 -> 0.630, for 23.7 -> 24.7 charts and the same distortion.
+  /// chart. So when it gives two disks, the farthest-point Voronoi split seeded at the same face
+  /// is tried too, and taken if its two sides are disks and its seam is shorter than
+  /// short_split x the boundary split's (3D lengths, before straightening; 0: never).
+  /// BENCHMARKS.md, "The short split": over the shared meshes at the bound 0.25, mean cut
+  /// length 7.54 -> 7.21 and utilization 0.612 -> 0.630, for 23.7 -> 24.7 charts and the same
+  /// distortion.
   double short_split = 0.5;
   /// A piece of a short split is split the short way again only if its distortion is at most
   /// short_split_progress x that of the chart it came from: otherwise the bisector missed the
   /// distortion, and the boundary split, which cuts into it, is used. The last round
   /// (max_rounds) always splits along the boundary, since no round is left to split a piece
-  /// the bisector left distorted. (Without both, airplane's angle discrepancy went from 0.17 to
-  /// 0.25 at the default bound, with charts left at 7 x the bound.) >= 0.
+  /// the bisector left distorted. Without the last-round rule, airplane's angle discrepancy
+  /// went from 0.17 to 0.25 at the bound 0.35, with charts left at 7 x the bound; without
+  /// either rule, to 0.31 at the bound 0.25. >= 0.
   double short_split_progress = 0.5;
   std::uint64_t seed = 0;  ///< seeds the fallback splits
 };
