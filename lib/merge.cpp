@@ -18,8 +18,8 @@ double regular_polygon_score(int sides) {
   return 2.0 / std::sqrt(n / std::tan(M_PI / n));  // eq. (9)
 }
 
-std::vector<double> vertex_sharpness(const Mesh& mesh) {
-  std::vector<double> K(mesh.n_vertices(), 0.0), H(mesh.n_vertices(), 0.0);
+std::vector<double> angle_defects(const Mesh& mesh) {
+  std::vector<double> K(mesh.n_vertices(), 0.0);
   for (auto v : mesh.vertices()) K[v.idx()] = mesh.is_boundary(v) ? M_PI : 2.0 * M_PI;
   for (auto f : mesh.faces()) {
     auto h = mesh.halfedge_handle(f);
@@ -36,6 +36,12 @@ std::vector<double> vertex_sharpness(const Mesh& mesh) {
       }
     }
   }
+  return K;
+}
+
+std::vector<double> vertex_sharpness(const Mesh& mesh) {
+  const std::vector<double> K = angle_defects(mesh);
+  std::vector<double> H(mesh.n_vertices(), 0.0);
   double total_length = 0.0;
   for (auto e : mesh.edges()) total_length += mesh.calc_edge_length(e);
   const double mean_length = mesh.n_edges() ? total_length / double(mesh.n_edges()) : 1.0;

@@ -18,6 +18,7 @@
 #include "detail/regions.hpp"
 #include "diskify/dual_graph.hpp"
 #include "diskify/error.hpp"
+#include "diskify/merge.hpp"
 #include "diskify/overlap.hpp"
 #include "diskify/topology.hpp"
 #include "diskify/voronoi.hpp"
@@ -79,6 +80,33 @@ double seam_between(const Mesh& mesh, const std::vector<int>& a, const std::vect
   return length;
 }
 
+/// What a piece must flatten: the sum of |angle defect| over its interior vertices (every face
+/// around them in the piece, none on the mesh boundary). The piece's faces are marked in `mark`
+/// and set back to `unmarked`; `stamp` / `epoch` visit each vertex once.
+double interior_curvature(const Mesh& mesh, const std::vector<int>& piece,
+                          const std::vector<double>& defects, std::vector<int>& mark, int unmarked,
+                          std::vector<int>& stamp, int& epoch) {
+  constexpr int kMarked = -4;
+  for (int f : piece) mark[f] = kMarked;
+  ++epoch;
+  double total = 0.0;
+  for (int f : piece)
+    for (auto v : mesh.fv_range(FaceHandle(f))) {
+      if (stamp[v.idx()] == epoch) continue;
+      stamp[v.idx()] = epoch;
+      if (mesh.is_boundary(v)) continue;
+      bool inside = true;
+      for (auto g : mesh.vf_range(v))
+        if (mark[g.idx()] != kMarked) {
+          inside = false;
+          break;
+        }
+      if (inside) total += std::abs(defects[v.idx()]);
+    }
+  for (int f : piece) mark[f] = unmarked;
+  return total;
+}
+
 enum class Reason { distortion, overlap, squeeze };
 
 struct Flagged {
@@ -97,6 +125,8 @@ void check_options(const SplitChartsOptions& o) {
     bad("squeeze fraction must be in [0, 1), got " + std::to_string(o.squeeze_fraction));
   if (o.max_rounds < 0) bad("max_rounds must be >= 0, got " + std::to_string(o.max_rounds));
   if (!(o.give_up >= 1.0)) bad("give_up must be >= 1, got " + std::to_string(o.give_up));
+  if (!(o.through_seed >= 0.0) || !std::isfinite(o.through_seed))
+    bad("through_seed must be a number >= 0, got " + std::to_string(o.through_seed));
   if (!(o.short_split >= 0.0) || !std::isfinite(o.short_split))
     bad("short_split must be a number >= 0, got " + std::to_string(o.short_split));
   if (!(o.short_split_progress >= 0.0) || !std::isfinite(o.short_split_progress))
@@ -172,6 +202,10 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
   // Per chart: the distortion of the chart it was split from, if that split was the short one
   // (SplitChartsOptions::short_split), else 0.
   std::vector<double> short_parent;
+  // The mesh's angle defects, for the split through the seed (built with the dual graph).
+  std::vector<double> defects;
+  std::vector<int> vertex_stamp;
+  int vertex_epoch = 0;
 
   detail::FacesByRegion groups = detail::group_faces_by_region(mesh, region);
   int k = groups.regions();
@@ -234,6 +268,10 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
       dual = std::make_unique<DualGraph>(build_dual_graph(mesh, Metric::geodesic));
       voronoi = std::make_unique<FpsVoronoi>(*dual);
       dijkstra = std::make_unique<detail::ChartDijkstra>(*dual);
+      if (options.through_seed > 0.0) {
+        defects = angle_defects(mesh);
+        vertex_stamp.assign(mesh.n_vertices(), -1);
+      }
     }
     labels.resize(mesh.n_faces());
     std::vector<int> changed;
@@ -250,7 +288,7 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
       // Voronoi split whose first sample is the seed; three random Voronoi splits. The first
       // whose two sides are both disks is taken; if none is, the first candidate's sides are
       // refined into disks by two-sample Voronoi splits (Algorithm 1 with k = 2).
-      std::vector<int> side0, side1, first0, first1;
+      std::vector<int> side0, side1, first0, first1, through0, through1, trial0, trial1;
       auto sides_from_labels = [&](std::vector<int>& s0, std::vector<int>& s1) {
         s0.clear();
         s1.clear();
@@ -277,6 +315,41 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
       }
       const std::uint64_t base = options.seed ^ (0x9E3779B97F4A7C15ull * (result.rounds + 1)) ^
                                  (0xBF58476D1CE4E5B9ull * static_cast<std::uint64_t>(r));
+      // The split through the seed (distortion splits only, SplitChartsOptions::through_seed):
+      // every face to the nearer of the seed and one of its neighbours, so the border crosses
+      // the chart through the seed. Of the seed's neighbours, the one whose sides are disks
+      // and leave the least interior curvature in the more curved side; taken if that is
+      // clearly less than the boundary split leaves.
+      if (found && options.through_seed > 0.0 && fl.reason == Reason::distortion) {
+        auto curvature = [&](const std::vector<int>& piece) {
+          return interior_curvature(mesh, piece, defects, labels, r, vertex_stamp, vertex_epoch);
+        };
+        auto in_chart = [&](int f) { return region[FaceHandle(f)] == r; };
+        double best = std::numeric_limits<double>::infinity();
+        for (auto h : mesh.fh_range(FaceHandle(fl.seed_face))) {
+          const FaceHandle next = mesh.opposite_face_handle(h);
+          if (!next.is_valid() || region[next] != r) continue;
+          dijkstra->run({{fl.seed_face, 0}, {next.idx(), 1}}, in_chart);
+          trial0.clear();
+          trial1.clear();
+          for (int f : faces) (dijkstra->side(f) == 1 ? trial1 : trial0).push_back(f);
+          if (trial0.empty() || trial1.empty() || !topology.is_disk(trial0) ||
+              !topology.is_disk(trial1))
+            continue;
+          const double left = std::max(curvature(trial0), curvature(trial1));
+          if (left < best) {
+            best = left;
+            through0.swap(trial0);
+            through1.swap(trial1);
+          }
+        }
+        if (best < options.through_seed * std::max(curvature(first0), curvature(first1))) {
+          first0 = through0;
+          first1 = through1;
+        }
+        side0 = first0;
+        side1 = first1;
+      }
       // The short split (distortion splits only): the seeded Voronoi split instead, if both its
       // sides are disks and its seam is much shorter. Not in the last round (no later round could
       // split a piece whose bisector missed the distortion), nor for a piece of a short split that

@@ -276,6 +276,7 @@ TEST_CASE("split_charts: the short split cuts across a long chart, not along it"
     options.max_distortion = 0.01;
     options.max_rounds = rounds;
     options.short_split = short_split;
+    options.through_seed = 0.0;  // the short split against the split along the boundary
     return diskify::split_charts(mesh, param, options);
   };
   Mesh along = strip(), across = strip();
@@ -324,6 +325,60 @@ TEST_CASE("split_charts: the short split cuts across a long chart, not along it"
     CHECK_THROWS_AS(diskify::split_charts(m, param, o), diskify::Error);
     o = {};
     o.short_split_progress = bad;
+    CHECK_THROWS_AS(diskify::split_charts(m, param, o), diskify::Error);
+  }
+}
+
+TEST_CASE("split_charts: a distortion split through the seed cuts a cone point open") {
+  // A 6 x 1.5 strip with a cone of height 0.6 and radius 0.6 whose apex, a grid vertex, is
+  // near one end: the apex's angle defect is what the map must stretch. Split through the seed
+  // (its most distorted face touches the apex), the apex ends on the border between two charts;
+  // along the boundary, the border passes it by.
+  auto strip = [] {
+    return one_chart(fixtures::grid(24, 6, false, false, [](int i, int j) {
+      const double x = 0.25 * i, y = 0.25 * j;
+      const double d = std::hypot(x - 1.5, y - 0.75);
+      return Vec3(x, y, 0.6 * std::max(0.0, 1.0 - d / 0.6));
+    }));
+  };
+  const ParameterizeOptions param = slim();
+  auto split = [&](double through_seed, Mesh& mesh) {
+    diskify::parameterize(mesh, param);
+    diskify::SplitChartsOptions options;
+    options.max_distortion = 0.01;
+    options.max_rounds = 1;
+    options.through_seed = through_seed;
+    return diskify::split_charts(mesh, param, options);
+  };
+  auto apex_on_border = [](Mesh& m) {
+    auto region = diskify::face_region(m);
+    for (auto v : m.vertices()) {
+      const Vec3 p = m.point(v);
+      if (std::abs(p[0] - 1.5) > 1e-9 || std::abs(p[1] - 0.75) > 1e-9) continue;
+      std::vector<int> around;
+      for (auto f : m.vf_range(v)) around.push_back(region[f]);
+      return std::count(around.begin(), around.end(), around.front()) !=
+             static_cast<std::ptrdiff_t>(around.size());
+    }
+    return false;
+  };
+  Mesh through = strip(), along = strip();
+  const diskify::SplitChartsResult a = split(0.8, through), b = split(0.0, along);
+  REQUIRE(a.distortion_splits == 1);
+  REQUIRE(b.distortion_splits == 1);
+  CHECK(apex_on_border(through));
+  CHECK(!apex_on_border(along));
+  // Cut open, the cone flattens: 0.0096 against 0.062 (one round each).
+  CHECK(a.max_chart_distortion < 0.5 * b.max_chart_distortion);
+  for (Mesh* m : {&through, &along}) {
+    CHECK(checks::check_disk_partition(*m, checks::labels(*m)) == 2);
+    CHECK(flips(*m) == 0);
+    CHECK(diskify::find_chart_overlaps(*m).empty());
+  }
+  for (double bad : {-1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    Mesh m = strip();
+    diskify::SplitChartsOptions o;
+    o.through_seed = bad;
     CHECK_THROWS_AS(diskify::split_charts(m, param, o), diskify::Error);
   }
 }

@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
   bool warm_start = false;
   double give_up = diskify::SplitChartsOptions{}.give_up;
   double short_split = diskify::SplitChartsOptions{}.short_split;
+  double through_seed = diskify::SplitChartsOptions{}.through_seed;
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
   int threads = diskify::ParameterizeOptions{}.threads;
@@ -220,6 +221,13 @@ int main(int argc, char** argv) {
                  "once it cannot come within this many times the distortion bound (>= 1; inf: "
                  "never)")
       ->check(CLI::Range(1.0, std::numeric_limits<double>::infinity()))
+      ->check(tools::not_nan_check())
+      ->capture_default_str();
+  app.add_option("--through-seed", through_seed,
+                 "segment pipeline: split a chart over the distortion bound through its most "
+                 "distorted face when that leaves less than this fraction of the interior "
+                 "curvature the split along its boundary leaves (0: never)")
+      ->check(CLI::Range(0.0, 1e9))
       ->check(tools::not_nan_check())
       ->capture_default_str();
   app.add_option("--short-split", short_split,
@@ -308,6 +316,7 @@ int main(int argc, char** argv) {
     base_atlas.split.warm_start = warm_start;
     base_atlas.split.give_up = give_up;
     base_atlas.split.short_split = short_split;
+    base_atlas.split.through_seed = through_seed;
     base_atlas.cones.seam_weight = tools::parse_seam_weight(seam_weight);
     diskify::CutOptions base;
     base.graph.weight = diskify::parse_boundary_weight(weight);

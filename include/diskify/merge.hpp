@@ -52,6 +52,10 @@ struct MergeResult {
 /// Throws Error(topology) if a region is not a disk on entry or after merging (a bug).
 MergeResult merge_regions(const Mesh& mesh, std::vector<int>& labels, const MergeOptions& options);
 
+/// Per-vertex angle defect K_v in radians: 2 pi minus the sum of the angles of the vertex's
+/// triangle corners (pi minus the sum on the mesh boundary); 0 for a flat interior vertex.
+std::vector<double> angle_defects(const Mesh& mesh);
+
 /// Per-vertex sharpness |K_v| + |H_v| of eq. (7)/(10), made independent of the mesh's scale:
 /// K_v is the angle defect (2 pi - sum of angles; pi - sum on the mesh boundary), in radians;
 /// H_v = 1/4 sum over edges at v of |dihedral angle| * length / Lbar, with Lbar the mesh's mean

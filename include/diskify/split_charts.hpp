@@ -58,6 +58,18 @@ struct SplitChartsOptions {
   /// never. At 2, no chart on the shared meshes stopped that would have ended within the bound
   /// (BENCHMARKS.md).
   double give_up = 2.0;
+  /// The split through the seed, for charts split for their distortion. Every face goes to the
+  /// nearer (in the dual graph) of the most distorted face and one of its neighbours, so the
+  /// border crosses the chart through the distortion, as a cut to a cone point does: a vertex
+  /// on the border is free to open up, while the angle defect of an interior vertex is what
+  /// a map must stretch to flatten. Of the seed's three neighbours, the one whose two sides
+  /// are disks and leave the least interior curvature (the sum of |angle defect| over interior
+  /// vertices) in the more curved side; it replaces the split along the boundary when that is
+  /// below through_seed x what the boundary split leaves (0: never). BENCHMARKS.md, "The split
+  /// through the seed, chosen by curvature": at the bound 0.35, 22.5 charts against 23.0, cut
+  /// length 6.71 against 6.93, area / angle 0.084 / 0.180 against 0.086 / 0.182. Taking it
+  /// whenever its sides are disks cut the charts further but doubled turbineblade's time.
+  double through_seed = 0.8;
   /// The short split, for charts split for their distortion. The split along the boundary
   /// (split_charts) runs lengthwise through the chart, which is what a squeezed protrusion
   /// needs, but across a chart that is long for another reason it leaves a seam as long as the
