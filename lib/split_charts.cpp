@@ -287,7 +287,9 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
       // Candidate splits in two, in order: along the boundary from the seed; a farthest-point
       // Voronoi split whose first sample is the seed; three random Voronoi splits. The first
       // whose two sides are both disks is taken; if none is, the first candidate's sides are
-      // refined into disks by two-sample Voronoi splits (Algorithm 1 with k = 2).
+      // refined into disks by two-sample Voronoi splits (Algorithm 1 with k = 2). A distortion
+      // split whose boundary split gives disks may take the split through the seed or the short
+      // split instead (below).
       std::vector<int> side0, side1, first0, first1, through0, through1, trial0, trial1;
       auto sides_from_labels = [&](std::vector<int>& s0, std::vector<int>& s1) {
         s0.clear();
@@ -343,12 +345,11 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
             through1.swap(trial1);
           }
         }
-        if (best < options.through_seed * std::max(curvature(first0), curvature(first1))) {
-          first0 = through0;
-          first1 = through1;
+        if (std::isfinite(best) &&
+            best < options.through_seed * std::max(curvature(first0), curvature(first1))) {
+          first0.swap(through0);
+          first1.swap(through1);
         }
-        side0 = first0;
-        side1 = first1;
       }
       // The short split (distortion splits only): the seeded Voronoi split instead, if both its
       // sides are disks and its seam is much shorter. Not in the last round (no later round could
@@ -365,12 +366,13 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
           topology.is_disk(side1) &&
           seam_between(mesh, side0, side1, labels, r) <
               options.short_split * seam_between(mesh, first0, first1, labels, r)) {
-        first0 = side0;
-        first1 = side1;
+        first0.swap(side0);
+        first1.swap(side1);
         short_taken = true;
-      } else if (found) {
-        side0 = first0;
-        side1 = first1;
+      }
+      if (found) {  // the split chosen above; first0 / first1 are not needed again
+        side0 = std::move(first0);
+        side1 = std::move(first1);
       }
       for (int attempt = 0; attempt < 4 && !found; ++attempt) {
         if (!sides_from_voronoi(base + static_cast<std::uint64_t>(attempt),
