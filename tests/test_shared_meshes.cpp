@@ -200,6 +200,9 @@ void check_segment_output(const std::string& input) {
   CHECK(lines == obj.f.size());
   CHECK(fs::exists(dir / "out.regions.ply"));
   CHECK(fs::exists(dir / "out.json"));
+  // The split rounds went on until every chart was within the distortion bound.
+  const std::string report = slurp((dir / "out.json").string());
+  CHECK(report.find("\"remaining_distorted\": 0,") != std::string::npos);
 }
 
 /// diskify-cut: one chart (disk) per connected component of the repaired mesh, and a polyline

@@ -227,8 +227,9 @@ TEST_CASE("split_charts: every chart under the bound, every chart a disk, no ove
   CHECK(r.charts > before.size());
   for (std::size_t c = 0; c < after.size(); ++c) {
     CAPTURE(c);
-    if (r.remaining_distorted == 0) CHECK(after[c] <= options.max_distortion);
+    CHECK(after[c] <= options.max_distortion);
   }
+  CHECK(r.remaining_distorted == 0);
   CHECK(r.max_chart_distortion == doctest::Approx(*std::max_element(after.begin(), after.end())));
   CHECK(diskify::find_chart_overlaps(mesh).empty());
   CHECK(flips(mesh) == 0);
@@ -256,6 +257,40 @@ TEST_CASE("split_charts: every chart under the bound, every chart a disk, no ove
   diskify::parameterize(again, param);
   const diskify::SplitChartsResult none = diskify::split_charts(again, param, {});
   CHECK(none.charts == before.size());
+}
+
+TEST_CASE("split_charts: the rounds go on until every chart is within the bound") {
+  // A bound the sphere's two charts reach only after more rounds than the old cap of 6.
+  auto run = [](int rounds, Mesh& mesh) {
+    mesh = diskify::repair(fixtures::icosphere(3)).mesh;
+    diskify::SegmentOptions seg;
+    seg.samples = 2;
+    diskify::segment(mesh, seg);
+    const ParameterizeOptions param = slim();
+    diskify::parameterize(mesh, param);
+    diskify::SplitChartsOptions options;
+    options.max_distortion = 0.002;
+    if (rounds > 0) options.max_rounds = rounds;
+    return diskify::split_charts(mesh, param, options);
+  };
+  Mesh capped, full;
+  const diskify::SplitChartsResult six = run(6, capped), r = run(0, full);
+  MESSAGE("6 rounds: " << six.charts << " charts, " << six.remaining_distorted
+                       << " over the bound; default: " << r.rounds << " rounds, " << r.charts
+                       << " charts, " << r.remaining_distorted << " over");
+  CHECK(six.rounds == 6);
+  CHECK(six.remaining_distorted > 0);
+  CHECK(r.rounds > 6);
+  CHECK(r.rounds < static_cast<std::size_t>(diskify::SplitChartsOptions{}.max_rounds));
+  CHECK(r.remaining_distorted == 0);
+  CHECK(r.max_chart_distortion <= 0.002);
+  for (double d : diskify::chart_distortions(full)) CHECK(d <= 0.002);
+  auto region = diskify::face_region(full);
+  std::vector<std::vector<int>> faces(r.charts);
+  for (auto f : full.faces()) faces[static_cast<std::size_t>(region[f])].push_back(f.idx());
+  for (const auto& members : faces) CHECK(checks::is_disk(full, members));
+  CHECK(diskify::find_chart_overlaps(full).empty());
+  CHECK(flips(full) == 0);
 }
 
 TEST_CASE("split_charts: the short split cuts across a long chart, not along it") {

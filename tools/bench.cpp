@@ -140,6 +140,7 @@ int main(int argc, char** argv) {
   double give_up = diskify::SplitChartsOptions{}.give_up;
   double short_split = diskify::SplitChartsOptions{}.short_split;
   double through_seed = diskify::SplitChartsOptions{}.through_seed;
+  int split_rounds = diskify::SplitChartsOptions{}.max_rounds;
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
   int threads = diskify::ParameterizeOptions{}.threads;
@@ -230,6 +231,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e9))
       ->check(tools::not_nan_check())
       ->capture_default_str();
+  app.add_option("--split-rounds", split_rounds,
+                 "segment pipeline: rounds of chart splits and unwraps at most (0: measure only)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   app.add_option("--short-split", short_split,
                  "segment pipeline: take the seeded Voronoi split of a chart instead of the split "
                  "along its boundary when its seam is shorter than this fraction of the other's "
@@ -317,6 +322,7 @@ int main(int argc, char** argv) {
     base_atlas.split.give_up = give_up;
     base_atlas.split.short_split = short_split;
     base_atlas.split.through_seed = through_seed;
+    base_atlas.split.max_rounds = split_rounds;
     base_atlas.cones.seam_weight = tools::parse_seam_weight(seam_weight);
     diskify::CutOptions base;
     base.graph.weight = diskify::parse_boundary_weight(weight);
@@ -338,7 +344,7 @@ int main(int argc, char** argv) {
     csv << "preset,method,mesh,subdivide,input_faces,triangles,samples,voronoi_regions,refined_"
            "regions,"
            "regions,seam_length,cut_length,charts,utilization,flipped,degenerate,area_discrepancy,"
-           "angle_discrepancy,flipped_fraction,overlap,eval_failed";
+           "angle_discrepancy,flipped_fraction,overlap,eval_failed,over_bound";
     for (const char* s : kStages) csv << "," << s;
     csv << ",total,peak_mb,bytes_per_triangle,status\n";
     std::size_t ok = 0;
@@ -455,7 +461,8 @@ int main(int argc, char** argv) {
               << last.packing.utilization << "," << last.parameterization.flipped_triangles << ","
               << last.parameterization.degenerate_triangles << "," << metrics.area_discrepancy
               << "," << metrics.angle_discrepancy << "," << metrics.flipped << ","
-              << metrics.overlap << "," << (metrics.failed ? 1 : 0);
+              << metrics.overlap << "," << (metrics.failed ? 1 : 0) << ","
+              << last.split.remaining_distorted;
           double total = 0.0;
           for (const char* st : kStages) {
             const double m = median(times[st]);

@@ -29,7 +29,13 @@ struct SplitChartsOptions {
   bool split_squeezed = true;
   double squeeze_ratio = 1e-8;
   double squeeze_fraction = 0.001;
-  int max_rounds = 6;  ///< split / unwrap rounds at most (>= 0; 0 = only measure)
+  /// Split / unwrap rounds at most (>= 0; 0 = only measure). The rounds go on until no chart
+  /// is flagged; this cap only guards against a chart the splits cannot bring within the bound.
+  /// On the 26 shared meshes at the default bound the most is 18 (cow), and every chart ends
+  /// within the bound. With 6 rounds, the previous cap, cow, truck, beast_quads and plane_holes
+  /// kept 18 charts over it, the worst at distortion 19.6 (cow, whose hooves were blank under a
+  /// checker) and 23.6 (truck) against the bound 0.35.
+  int max_rounds = 32;
   /// slim: the pieces of a split chart start from the chart's map (ParameterizeOptions::
   /// warm_start) instead of a fresh mean-value map. Off by default: on airplane, beast_quads,
   /// cow and kitten it cut the optimization's seconds by 1.3x but raised the mean area / angle
