@@ -124,6 +124,8 @@ void check_options(const SplitChartsOptions& o) {
   if (!(o.squeeze_fraction >= 0.0 && o.squeeze_fraction < 1.0))
     bad("squeeze fraction must be in [0, 1), got " + std::to_string(o.squeeze_fraction));
   if (o.max_rounds < 0) bad("max_rounds must be >= 0, got " + std::to_string(o.max_rounds));
+  if (!(o.merge_back >= 0.0 && o.merge_back <= 1.0))
+    bad("merge_back must be in [0, 1], got " + std::to_string(o.merge_back));
   if (!(o.give_up >= 1.0)) bad("give_up must be >= 1, got " + std::to_string(o.give_up));
   if (!(o.through_seed >= 0.0) || !std::isfinite(o.through_seed))
     bad("through_seed must be a number >= 0, got " + std::to_string(o.through_seed));
@@ -132,6 +134,133 @@ void check_options(const SplitChartsOptions& o) {
   if (!(o.short_split_progress >= 0.0) || !std::isfinite(o.short_split_progress))
     bad("short_split_progress must be a number >= 0, got " +
         std::to_string(o.short_split_progress));
+}
+
+/// merge_small_charts' trials unwrap at most this many times the mesh's faces in all: a guard,
+/// not a limit on the shared meshes (their trials unwrap 0.1-2.5 x their faces, beast_quads the
+/// most; a budget of 1 x left beast_quads at 59 charts instead of 41 and cow at 44 instead of
+/// 31).
+constexpr double kMergeBackWork = 4.0;
+
+/// SplitChartsOptions::merge_back: each chart under merge_back x the charts' total 3D area,
+/// smallest first, joins the neighbour it shares the longest seam with (or, failing that, the
+/// second longest) when their union is a disk whose fresh map is within the bound, does not
+/// overlap and is not squeezed. A refused trial puts the two charts' corners back as they were.
+/// `excluded` charts (still flagged) take no part. Region ids stay 0..k-1 throughout: a merged
+/// chart's id goes to the chart with the last id. `distortion` and `area` follow the ids.
+/// Returns the merges.
+std::size_t merge_small_charts(Mesh& mesh, const ParameterizeOptions& param,
+                               const SplitChartsOptions& options, const std::vector<char>& excluded,
+                               std::vector<double>& distortion, std::vector<double>& area,
+                               FaceSetTopology& topology, std::vector<FaceTerms>& terms,
+                               ParameterizeResult& total) {
+  auto region = face_region(mesh);
+  auto uv = halfedge_uv(mesh);
+  const detail::FacesByRegion groups = detail::group_faces_by_region(mesh, region);
+  const int k0 = groups.regions();
+  std::vector<std::vector<int>> members(static_cast<std::size_t>(k0));
+  double all = 0.0;
+  for (int r = 0; r < k0; ++r) {
+    members[r].assign(groups.faces.begin() + groups.start[r],
+                      groups.faces.begin() + groups.start[r + 1]);
+    all += area[r];
+  }
+  const double small = options.merge_back * all;
+  std::vector<int> order;
+  for (int r = 0; r < k0; ++r)
+    if (!excluded[r] && area[r] < small) order.push_back(r);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] < area[b]; });
+
+  // Ids move as charts merge: cur[original id] (-1 once merged), original[current id].
+  std::vector<int> cur(static_cast<std::size_t>(k0)), original(static_cast<std::size_t>(k0));
+  for (int r = 0; r < k0; ++r) cur[r] = original[r] = r;
+  std::vector<double> shared(static_cast<std::size_t>(k0), 0.0);
+  std::vector<int> touched, one(1);
+  std::vector<std::pair<double, int>> neighbours;
+  std::vector<Vec2> saved;
+  auto relabel = [&](const std::vector<int>& faces, int id) {
+    for (int f : faces) region[FaceHandle(f)] = id;
+  };
+  std::size_t merges = 0;
+  // The trials' unwraps, in faces, stop at kMergeBackWork x the mesh's faces.
+  const double budget = kMergeBackWork * static_cast<double>(mesh.n_faces());
+  double work = 0.0;
+  for (int c0 : order) {
+    const int c = cur[c0];
+    if (c < 0 || !(area[c] < small)) continue;
+    touched.clear();
+    for (int f : members[c])
+      for (HalfedgeHandle h : mesh.fh_range(FaceHandle(f))) {
+        const FaceHandle g = mesh.opposite_face_handle(h);
+        if (!g.is_valid()) continue;
+        const int n = region[g];
+        if (n == c || excluded[original[n]]) continue;
+        if (shared[n] == 0.0) touched.push_back(n);
+        shared[n] += mesh.calc_edge_length(mesh.edge_handle(h));
+      }
+    neighbours.clear();
+    for (int n : touched) {
+      neighbours.emplace_back(-shared[n], original[n]);  // longest seam first, then the lower id
+      shared[n] = 0.0;
+    }
+    std::sort(neighbours.begin(), neighbours.end());
+    for (std::size_t t = 0; t < std::min<std::size_t>(2, neighbours.size()); ++t) {
+      const int n = cur[neighbours[t].second];
+      std::vector<int> joined = members[n];
+      joined.insert(joined.end(), members[c].begin(), members[c].end());
+      if (work + static_cast<double>(joined.size()) > budget) continue;
+      if (!topology.is_disk(joined)) continue;
+      work += static_cast<double>(joined.size());
+      saved.clear();
+      for (int f : joined)
+        for (HalfedgeHandle h : mesh.fh_range(FaceHandle(f))) saved.push_back(uv[h]);
+      // The trial: c's faces to n, the last chart to c's id (ids stay 0..k-1).
+      const int last = static_cast<int>(members.size()) - 1;
+      if (n == last) {
+        relabel(members[n], c);
+      } else {
+        relabel(members[c], n);
+        if (c != last) relabel(members[last], c);
+      }
+      const int at = n == last ? c : n;
+      one[0] = at;
+      accumulate(total, parameterize_regions(mesh, param, one));
+      const ChartMeasure m =
+          measure_chart(mesh, uv, joined.data(), static_cast<int>(joined.size()), options, terms);
+      const bool squeezed = options.split_squeezed && m.area3 > 0.0 && m.area_uv > 0.0 &&
+                            m.squeezed_area > options.squeeze_fraction * m.area3;
+      if (m.distortion() <= options.max_distortion && !squeezed &&
+          find_chart_overlaps(mesh, &one).empty()) {
+        members[n] = std::move(joined);
+        distortion[n] = m.distortion();
+        area[n] = m.area3;
+        cur[original[c]] = -1;
+        if (c != last) {
+          members[c] = std::move(members[last]);
+          distortion[c] = distortion[last];
+          area[c] = area[last];
+          original[c] = original[last];
+          cur[original[c]] = c;
+        }
+        members.pop_back();
+        distortion.pop_back();
+        area.pop_back();
+        original.pop_back();
+        ++merges;
+        break;
+      }
+      if (n == last) {
+        relabel(members[n], n);
+      } else {
+        if (c != last) relabel(members[last], last);
+        relabel(members[c], c);
+      }
+      std::size_t i = 0;
+      for (int f : joined)
+        for (HalfedgeHandle h : mesh.fh_range(FaceHandle(f))) uv[h] = saved[i++];
+    }
+  }
+  return merges;
 }
 
 }  // namespace
@@ -502,6 +631,17 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
           measure_chart(mesh, uv, faces, groups.start[r + 1] - groups.start[r], options, terms)
               .distortion();
     }
+  }
+  // Small charts the rounds left (SplitChartsOptions::merge_back) join a neighbour where the
+  // union stays within the bound. Charts still flagged take no part.
+  if (options.merge_back > 0.0 && result.rounds > 0 && std::isfinite(options.max_distortion)) {
+    std::vector<char> excluded(static_cast<std::size_t>(k), 0);
+    for (const Flagged& fl : flagged) excluded[fl.region] = 1;
+    distortion.resize(static_cast<std::size_t>(k), 0.0);
+    area.resize(static_cast<std::size_t>(k), 0.0);
+    result.merged_back = merge_small_charts(mesh, param, options, excluded, distortion, area,
+                                            topology, terms, result.parameterization);
+    k -= static_cast<int>(result.merged_back);
   }
   result.charts = static_cast<std::size_t>(k);
   double total = 0.0, weighted = 0.0;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -291,6 +292,71 @@ TEST_CASE("split_charts: the rounds go on until every chart is within the bound"
   for (const auto& members : faces) CHECK(checks::is_disk(full, members));
   CHECK(diskify::find_chart_overlaps(full).empty());
   CHECK(flips(full) == 0);
+}
+
+TEST_CASE("split_charts: small charts merge back where the union stays within the bound") {
+  auto run = [](double merge_back, Mesh& mesh) {
+    mesh = diskify::repair(fixtures::icosphere(3)).mesh;
+    diskify::SegmentOptions seg;
+    seg.samples = 2;
+    diskify::segment(mesh, seg);
+    const ParameterizeOptions param = slim();
+    diskify::parameterize(mesh, param);
+    diskify::SplitChartsOptions options;
+    options.max_distortion = 0.004;
+    options.merge_back = merge_back;
+    return diskify::split_charts(mesh, param, options);
+  };
+  Mesh kept, merged;
+  const diskify::SplitChartsResult off = run(0.0, kept), on = run(0.05, merged);
+  MESSAGE("without: " << off.charts << " charts; with: " << on.charts << " charts, "
+                      << on.merged_back << " merged back");
+  CHECK(off.merged_back == 0);
+  CHECK(on.merged_back > 0);
+  CHECK(on.charts + on.merged_back == off.charts);
+  CHECK(on.remaining_distorted == 0);
+  const std::vector<double> after = diskify::chart_distortions(merged);
+  REQUIRE(after.size() == on.charts);
+  for (double d : after) CHECK(d <= 0.004);
+  CHECK(on.max_chart_distortion == doctest::Approx(*std::max_element(after.begin(), after.end())));
+  CHECK(diskify::find_chart_overlaps(merged).empty());
+  CHECK(flips(merged) == 0);
+  // Every chart a disk, and every chart that no merge touched keeps its map bit for bit (a
+  // refused trial puts both charts' corners back).
+  auto charts_of = [](Mesh& m) {
+    auto region = diskify::face_region(m);
+    std::vector<std::vector<int>> faces;
+    for (auto f : m.faces()) {
+      const auto r = static_cast<std::size_t>(region[f]);
+      if (faces.size() <= r) faces.resize(r + 1);
+      faces[r].push_back(f.idx());
+    }
+    return faces;
+  };
+  const auto a = charts_of(kept), b = charts_of(merged);
+  for (const auto& members : b) CHECK(checks::is_disk(merged, members));
+  std::set<std::vector<int>> before(a.begin(), a.end());
+  auto uv_kept = diskify::halfedge_uv(kept);
+  auto uv_merged = diskify::halfedge_uv(merged);
+  std::size_t untouched = 0;
+  for (const auto& members : b) {
+    if (!before.count(members)) continue;
+    ++untouched;
+    for (int f : members)
+      for (auto h : merged.fh_range(Mesh::FaceHandle(f))) {
+        CHECK(uv_merged[h][0] == uv_kept[h][0]);
+        CHECK(uv_merged[h][1] == uv_kept[h][1]);
+      }
+  }
+  CHECK(untouched > 0);
+  CHECK(untouched + on.merged_back < off.charts);
+  // Bad values are refused.
+  for (const double bad : {-0.1, 1.5, std::nan("")}) {
+    diskify::SplitChartsOptions options;
+    options.max_distortion = 0.1;
+    options.merge_back = bad;
+    CHECK_THROWS_AS(diskify::split_charts(kept, slim(), options), diskify::Error);
+  }
 }
 
 TEST_CASE("split_charts: the short split cuts across a long chart, not along it") {

@@ -141,6 +141,7 @@ int main(int argc, char** argv) {
   double short_split = diskify::SplitChartsOptions{}.short_split;
   double through_seed = diskify::SplitChartsOptions{}.through_seed;
   int split_rounds = diskify::SplitChartsOptions{}.max_rounds;
+  double merge_back = diskify::SplitChartsOptions{}.merge_back;
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
   int threads = diskify::ParameterizeOptions{}.threads;
@@ -235,6 +236,12 @@ int main(int argc, char** argv) {
                  "segment pipeline: rounds of chart splits and unwraps at most (0: measure only)")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
+  app.add_option("--merge-back", merge_back,
+                 "segment pipeline: after the split rounds, charts under this fraction of the "
+                 "total area join a neighbour where the union stays within the bound (0: never)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->check(tools::not_nan_check())
+      ->capture_default_str();
   app.add_option("--short-split", short_split,
                  "segment pipeline: take the seeded Voronoi split of a chart instead of the split "
                  "along its boundary when its seam is shorter than this fraction of the other's "
@@ -323,6 +330,7 @@ int main(int argc, char** argv) {
     base_atlas.split.short_split = short_split;
     base_atlas.split.through_seed = through_seed;
     base_atlas.split.max_rounds = split_rounds;
+    base_atlas.split.merge_back = merge_back;
     base_atlas.cones.seam_weight = tools::parse_seam_weight(seam_weight);
     diskify::CutOptions base;
     base.graph.weight = diskify::parse_boundary_weight(weight);

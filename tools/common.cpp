@@ -503,6 +503,7 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
                 {"smoothed_length", finite(sp.smoothed_length)},
                 {"given_up", sp.given_up},
                 {"finished", sp.finished},
+                {"merged_back", sp.merged_back},
                 {"max_chart_distortion", finite(sp.max_chart_distortion)},
                 {"mean_chart_distortion", finite(sp.mean_chart_distortion)}};
   j["squeeze"] = {{"squeezed_charts", run.squeeze.squeezed_charts},

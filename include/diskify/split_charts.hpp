@@ -94,6 +94,13 @@ struct SplitChartsOptions {
   /// went from 0.17 to 0.25 at the bound 0.35, with charts left at 7 x the bound; without
   /// either rule, to 0.31 at the bound 0.25. >= 0.
   double short_split_progress = 0.5;
+  /// After the rounds, each chart under this fraction of the charts' total 3D area, smallest
+  /// first, joins the neighbour it shares the longest seam with (or the second longest) when
+  /// their union is a disk whose fresh map is within the bound and neither overlaps nor is
+  /// squeezed; a refused trial leaves both maps as they were. The rounds cut tips and corners
+  /// into small pieces, each split taken for the chart it came from, not for the pieces' final
+  /// neighbours. In [0, 1]; 0: off.
+  double merge_back = 0.01;
   std::uint64_t seed = 0;  ///< seeds the fallback splits
 };
 
@@ -126,6 +133,7 @@ struct SplitChartsResult {
   /// including the first one's (the `given_up` list), and those of them that ended unsplit and
   /// were optimized on.
   std::size_t given_up = 0, finished = 0;
+  std::size_t merged_back = 0;         ///< small charts joined to a neighbour (merge_back)
   double max_chart_distortion = 0.0;   ///< over the final charts
   double mean_chart_distortion = 0.0;  ///< area-weighted, over the final charts
   /// Totals over every unwrap the rounds made (its charts count the charts unwrapped again).
@@ -153,8 +161,10 @@ std::vector<double> chart_distortions(Mesh& mesh);
 /// split if that leaves a side empty), and pieces that are not disks are refined into disks
 /// (Algorithm 1); the first piece keeps the chart's id, the others get new ids k, k+1, ...; (3)
 /// unwrap only the new charts (parameterize_regions). Charts that still overlap at the end are
-/// unwrapped again by unwrap_without_overlap. Every region is a disk throughout; deterministic for
-/// a given seed. `given_up`: the regions whose first unwrap stopped early
+/// unwrapped again by unwrap_without_overlap. Then small charts merge into a neighbour where the
+/// union stays within the bound (SplitChartsOptions::merge_back; ids stay 0..k-1, a merged
+/// chart's id going to the chart with the last id). Every region is a disk throughout;
+/// deterministic for a given seed. `given_up`: the regions whose first unwrap stopped early
 /// (ParameterizeResult::slim_given_up of an unwrap with split_unwrap_options); any of them, like
 /// any chart of a later round that stopped early, that ends unsplit is optimized on. Throws
 /// Error(invalid_option) for options out of range.
