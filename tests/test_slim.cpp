@@ -80,6 +80,18 @@ std::size_t flips(Mesh& mesh) {
   return counts.flipped_triangles;
 }
 
+/// A sphere (icosphere(3)) segmented into two charts and unwrapped with slim, into `mesh`, then
+/// split_charts with `options`.
+diskify::SplitChartsResult split_sphere(Mesh& mesh, const diskify::SplitChartsOptions& options) {
+  mesh = diskify::repair(fixtures::icosphere(3)).mesh;
+  diskify::SegmentOptions seg;
+  seg.samples = 2;
+  diskify::segment(mesh, seg);
+  const ParameterizeOptions param = slim();
+  diskify::parameterize(mesh, param);
+  return diskify::split_charts(mesh, param, options);
+}
+
 }  // namespace
 
 TEST_CASE("slim: a planar disk comes out isometric, a developable one nearly so") {
@@ -263,16 +275,10 @@ TEST_CASE("split_charts: every chart under the bound, every chart a disk, no ove
 TEST_CASE("split_charts: the rounds go on until every chart is within the bound") {
   // A bound the sphere's two charts reach only after more rounds than the old cap of 6.
   auto run = [](int rounds, Mesh& mesh) {
-    mesh = diskify::repair(fixtures::icosphere(3)).mesh;
-    diskify::SegmentOptions seg;
-    seg.samples = 2;
-    diskify::segment(mesh, seg);
-    const ParameterizeOptions param = slim();
-    diskify::parameterize(mesh, param);
     diskify::SplitChartsOptions options;
     options.max_distortion = 0.002;
     if (rounds > 0) options.max_rounds = rounds;
-    return diskify::split_charts(mesh, param, options);
+    return split_sphere(mesh, options);
   };
   Mesh capped, full;
   const diskify::SplitChartsResult six = run(6, capped), r = run(0, full);
@@ -296,16 +302,10 @@ TEST_CASE("split_charts: the rounds go on until every chart is within the bound"
 
 TEST_CASE("split_charts: small charts merge back where the union stays within the bound") {
   auto run = [](double merge_back, Mesh& mesh) {
-    mesh = diskify::repair(fixtures::icosphere(3)).mesh;
-    diskify::SegmentOptions seg;
-    seg.samples = 2;
-    diskify::segment(mesh, seg);
-    const ParameterizeOptions param = slim();
-    diskify::parameterize(mesh, param);
     diskify::SplitChartsOptions options;
     options.max_distortion = 0.004;
     options.merge_back = merge_back;
-    return diskify::split_charts(mesh, param, options);
+    return split_sphere(mesh, options);
   };
   Mesh kept, merged;
   const diskify::SplitChartsResult off = run(0.0, kept), on = run(0.05, merged);
