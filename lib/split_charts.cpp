@@ -136,15 +136,82 @@ void check_options(const SplitChartsOptions& o) {
         std::to_string(o.short_split_progress));
 }
 
+/// A vertex of the seam between a chart c and its neighbour n: its UV in c and in n.
+struct SeamPoint {
+  int vertex;
+  Vec2 in_c, in_n;
+};
+
+/// Moves chart c's corners (the faces `faces`) by the similarity (rotation, uniform scale and
+/// translation: z -> a z + b, a and b complex) that best fits, in least squares, c's seam
+/// vertices onto their UVs in the neighbouring chart n, and puts c's corners at seam vertices
+/// exactly on n's. The two maps then meet along the seam: the start of a trial of their union.
+void align_to_neighbour(const Mesh& mesh, OpenMesh::HProp<Vec2>& uv,
+                        const OpenMesh::FProp<int>& region, const std::vector<int>& faces, int n,
+                        std::vector<SeamPoint>& seam) {
+  seam.clear();
+  for (int f : faces)
+    for (HalfedgeHandle h : mesh.fh_range(FaceHandle(f))) {
+      const HalfedgeHandle o = mesh.opposite_halfedge_handle(h);
+      if (mesh.is_boundary(o) || region[mesh.face_handle(o)] != n) continue;
+      // h runs from_vertex -> to_vertex inside c; o runs back inside n. uv[x] is the corner of
+      // to_vertex(x) in face(x).
+      seam.push_back({mesh.to_vertex_handle(h).idx(), uv[h], uv[mesh.prev_halfedge_handle(o)]});
+      seam.push_back({mesh.from_vertex_handle(h).idx(), uv[mesh.prev_halfedge_handle(h)], uv[o]});
+    }
+  if (seam.size() < 2) return;
+  std::sort(seam.begin(), seam.end(),
+            [](const SeamPoint& x, const SeamPoint& y) { return x.vertex < y.vertex; });
+  seam.erase(
+      std::unique(seam.begin(), seam.end(),
+                  [](const SeamPoint& x, const SeamPoint& y) { return x.vertex == y.vertex; }),
+      seam.end());
+  Vec2 pc(0.0, 0.0), pn(0.0, 0.0);
+  for (const SeamPoint& s : seam) {
+    pc += s.in_c;
+    pn += s.in_n;
+  }
+  pc /= static_cast<double>(seam.size());
+  pn /= static_cast<double>(seam.size());
+  // a = sum conj(p) q / sum |p|^2 over the centred pairs (p in c, q in n).
+  double re = 0.0, im = 0.0, norm = 0.0;
+  for (const SeamPoint& s : seam) {
+    const Vec2 p = s.in_c - pc, q = s.in_n - pn;
+    re += p[0] * q[0] + p[1] * q[1];
+    im += p[0] * q[1] - p[1] * q[0];
+    norm += p[0] * p[0] + p[1] * p[1];
+  }
+  if (!(norm > 0.0)) return;
+  re /= norm;
+  im /= norm;
+  auto move = [&](const Vec2& z) {
+    const Vec2 p = z - pc;
+    return Vec2(re * p[0] - im * p[1] + pn[0], im * p[0] + re * p[1] + pn[1]);
+  };
+  for (int f : faces)
+    for (HalfedgeHandle h : mesh.fh_range(FaceHandle(f))) {
+      const int v = mesh.to_vertex_handle(h).idx();
+      const auto at = std::lower_bound(seam.begin(), seam.end(), v,
+                                       [](const SeamPoint& x, int w) { return x.vertex < w; });
+      uv[h] = at != seam.end() && at->vertex == v ? at->in_n : move(uv[h]);
+    }
+}
+
 /// merge_small_charts' trials unwrap at most this many times the mesh's faces in all: a guard,
 /// not a limit on the shared meshes (their trials unwrap 0.1-2.5 x their faces, beast_quads the
 /// most; a budget of 1 x left beast_quads at 59 charts instead of 41 and cow at 44 instead of
 /// 31).
 constexpr double kMergeBackWork = 4.0;
+/// ... and never a union of more faces than this: a trial unwraps the union from scratch, about
+/// a second of slim at 250k faces, to save the seam of a piece that is small beside it
+/// (stanford-bunny at midpoint level 2, 1.1M triangles: four pieces of 1.7k-8.6k faces merged
+/// into charts of 240k, for 19.6 -> 24.8 s and cut length 9.56 -> 9.02). No trial on the shared
+/// meshes is that large.
+constexpr std::size_t kMergeBackMaxFaces = 50000;
 
 /// SplitChartsOptions::merge_back: each chart under merge_back x the charts' total 3D area,
 /// smallest first, joins the neighbour it shares the longest seam with (or, failing that, the
-/// second longest) when their union is a disk whose fresh map is within the bound, does not
+/// second longest) when their union is a disk whose new map is within the bound, does not
 /// overlap and is not squeezed. A refused trial puts the two charts' corners back as they were.
 /// `excluded` charts (still flagged) take no part. Region ids stay 0..k-1 throughout: a merged
 /// chart's id goes to the chart with the last id. `distortion` and `area` follow the ids.
@@ -178,6 +245,12 @@ std::size_t merge_small_charts(Mesh& mesh, const ParameterizeOptions& param,
   std::vector<int> touched, one(1);
   std::vector<std::pair<double, int>> neighbours;
   std::vector<Vec2> saved;
+  std::vector<SeamPoint> seam;
+  // slim starts the union from the two maps joined (c's moved onto n's seam), when that start
+  // has no triangle that is not positive; otherwise from the usual mean-value map.
+  const bool warm = param.method == ParamMethod::slim;
+  ParameterizeOptions trial = param;
+  trial.warm_start = warm;
   auto relabel = [&](const std::vector<int>& faces, int id) {
     for (int f : faces) region[FaceHandle(f)] = id;
   };
@@ -208,12 +281,14 @@ std::size_t merge_small_charts(Mesh& mesh, const ParameterizeOptions& param,
       const int n = cur[neighbours[t].second];
       std::vector<int> joined = members[n];
       joined.insert(joined.end(), members[c].begin(), members[c].end());
-      if (work + static_cast<double>(joined.size()) > budget) continue;
+      if (joined.size() > kMergeBackMaxFaces || work + static_cast<double>(joined.size()) > budget)
+        continue;
       if (!topology.is_disk(joined)) continue;
       work += static_cast<double>(joined.size());
       saved.clear();
       for (int f : joined)
         for (HalfedgeHandle h : mesh.fh_range(FaceHandle(f))) saved.push_back(uv[h]);
+      if (warm) align_to_neighbour(mesh, uv, region, members[c], n, seam);
       // The trial: c's faces to n, the last chart to c's id (ids stay 0..k-1).
       const int last = static_cast<int>(members.size()) - 1;
       if (n == last) {
@@ -224,7 +299,7 @@ std::size_t merge_small_charts(Mesh& mesh, const ParameterizeOptions& param,
       }
       const int at = n == last ? c : n;
       one[0] = at;
-      accumulate(total, parameterize_regions(mesh, param, one));
+      accumulate(total, parameterize_regions(mesh, trial, one));
       const ChartMeasure m =
           measure_chart(mesh, uv, joined.data(), static_cast<int>(joined.size()), options, terms);
       const bool squeezed = options.split_squeezed && m.area3 > 0.0 && m.area_uv > 0.0 &&

@@ -96,10 +96,13 @@ struct SplitChartsOptions {
   double short_split_progress = 0.5;
   /// After the rounds, each chart under this fraction of the charts' total 3D area, smallest
   /// first, joins the neighbour it shares the longest seam with (or the second longest) when
-  /// their union is a disk whose fresh map is within the bound and neither overlaps nor is
-  /// squeezed; a refused trial leaves both maps as they were. The rounds cut tips and corners
-  /// into small pieces, each split taken for the chart it came from, not for the pieces' final
-  /// neighbours. In [0, 1]; 0: off.
+  /// their union is a disk whose new map is within the bound and neither overlaps nor is
+  /// squeezed; a refused trial leaves both maps as they were. With slim a trial starts from the
+  /// two maps joined (the piece moved by the similarity that best fits its seam onto the
+  /// neighbour's) when no triangle of that start is not positive; no trial is made for a
+  /// union above 50,000 faces or past 4 x the mesh's faces unwrapped. The rounds cut tips and
+  /// corners into small pieces, each split taken for the chart it came from, not for the pieces'
+  /// final neighbours. In [0, 1]; 0: off.
   double merge_back = 0.01;
   std::uint64_t seed = 0;  ///< seeds the fallback splits
 };
