@@ -202,7 +202,7 @@ void align_to_neighbour(const Mesh& mesh, OpenMesh::HProp<Vec2>& uv,
 /// most; a budget of 1 x left beast_quads at 59 charts instead of 41 and cow at 44 instead of
 /// 31).
 constexpr double kMergeBackWork = 4.0;
-/// ... and never a union of more faces than this: a trial unwraps the union from scratch, about
+/// ... and never a union of more faces than this: a trial unwraps the whole union again, about
 /// a second of slim at 250k faces, to save the seam of a piece that is small beside it
 /// (stanford-bunny at midpoint level 2, 1.1M triangles: four pieces of 1.7k-8.6k faces merged
 /// into charts of 240k, for 19.6 -> 24.8 s and cut length 9.56 -> 9.02). No trial on the shared
