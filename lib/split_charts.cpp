@@ -64,6 +64,13 @@ ChartMeasure measure_chart(Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, const in
   return m;
 }
 
+/// Whether the chart split_charts measured as `m` is squeezed (SplitChartsOptions::
+/// split_squeezed, squeeze_fraction).
+bool squeezed(const ChartMeasure& m, const SplitChartsOptions& options) {
+  return options.split_squeezed && m.area3 > 0.0 && m.area_uv > 0.0 &&
+         m.squeezed_area > options.squeeze_fraction * m.area3;
+}
+
 /// The 3D length of the edges between the face sets a and b (b's faces are marked in `mark`,
 /// a scratch array over the mesh's faces, and set back to `unmarked`).
 double seam_between(const Mesh& mesh, const std::vector<int>& a, const std::vector<int>& b,
@@ -217,13 +224,13 @@ constexpr std::size_t kMergeBackMaxFaces = 50000;
 /// chart's id goes to the chart with the last id. `distortion` and `area` follow the ids.
 /// Returns the merges.
 std::size_t merge_small_charts(Mesh& mesh, const ParameterizeOptions& param,
-                               const SplitChartsOptions& options, const std::vector<char>& excluded,
-                               std::vector<double>& distortion, std::vector<double>& area,
-                               FaceSetTopology& topology, std::vector<FaceTerms>& terms,
-                               ParameterizeResult& total) {
+                               const SplitChartsOptions& options,
+                               const detail::FacesByRegion& groups,
+                               const std::vector<char>& excluded, std::vector<double>& distortion,
+                               std::vector<double>& area, FaceSetTopology& topology,
+                               std::vector<FaceTerms>& terms, ParameterizeResult& total) {
   auto region = face_region(mesh);
   auto uv = halfedge_uv(mesh);
-  const detail::FacesByRegion groups = detail::group_faces_by_region(mesh, region);
   const int k0 = groups.regions();
   std::vector<std::vector<int>> members(static_cast<std::size_t>(k0));
   double all = 0.0;
@@ -279,12 +286,12 @@ std::size_t merge_small_charts(Mesh& mesh, const ParameterizeOptions& param,
     std::sort(neighbours.begin(), neighbours.end());
     for (std::size_t t = 0; t < std::min<std::size_t>(2, neighbours.size()); ++t) {
       const int n = cur[neighbours[t].second];
+      const std::size_t size = members[n].size() + members[c].size();
+      if (size > kMergeBackMaxFaces || work + static_cast<double>(size) > budget) continue;
       std::vector<int> joined = members[n];
       joined.insert(joined.end(), members[c].begin(), members[c].end());
-      if (joined.size() > kMergeBackMaxFaces || work + static_cast<double>(joined.size()) > budget)
-        continue;
       if (!topology.is_disk(joined)) continue;
-      work += static_cast<double>(joined.size());
+      work += static_cast<double>(size);
       saved.clear();
       for (int f : joined)
         for (HalfedgeHandle h : mesh.fh_range(FaceHandle(f))) saved.push_back(uv[h]);
@@ -302,9 +309,7 @@ std::size_t merge_small_charts(Mesh& mesh, const ParameterizeOptions& param,
       accumulate(total, parameterize_regions(mesh, trial, one));
       const ChartMeasure m =
           measure_chart(mesh, uv, joined.data(), static_cast<int>(joined.size()), options, terms);
-      const bool squeezed = options.split_squeezed && m.area3 > 0.0 && m.area_uv > 0.0 &&
-                            m.squeezed_area > options.squeeze_fraction * m.area3;
-      if (m.distortion() <= options.max_distortion && !squeezed &&
+      if (m.distortion() <= options.max_distortion && !squeezed(m, options) &&
           find_chart_overlaps(mesh, &one).empty()) {
         members[n] = std::move(joined);
         distortion[n] = m.distortion();
@@ -456,8 +461,7 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
       while (o < overlaps.size() && overlaps[o].region < r) ++o;
       if (o < overlaps.size() && overlaps[o].region == r) {
         flagged.push_back({r, overlaps[o].face, Reason::overlap});
-      } else if (options.split_squeezed && m.area3 > 0.0 && m.area_uv > 0.0 &&
-                 m.squeezed_area > options.squeeze_fraction * m.area3) {
+      } else if (squeezed(m, options)) {
         flagged.push_back({r, m.squeeze_face, Reason::squeeze});
       } else if (distortion[r] > options.max_distortion && m.worst_face >= 0) {
         flagged.push_back({r, m.worst_face, Reason::distortion});
@@ -712,10 +716,8 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
   if (options.merge_back > 0.0 && result.rounds > 0 && std::isfinite(options.max_distortion)) {
     std::vector<char> excluded(static_cast<std::size_t>(k), 0);
     for (const Flagged& fl : flagged) excluded[fl.region] = 1;
-    distortion.resize(static_cast<std::size_t>(k), 0.0);
-    area.resize(static_cast<std::size_t>(k), 0.0);
-    result.merged_back = merge_small_charts(mesh, param, options, excluded, distortion, area,
-                                            topology, terms, result.parameterization);
+    result.merged_back = merge_small_charts(mesh, param, options, groups, excluded, distortion,
+                                            area, topology, terms, result.parameterization);
     k -= static_cast<int>(result.merged_back);
   }
   result.charts = static_cast<std::size_t>(k);
