@@ -73,6 +73,17 @@ void add_slim_work(ParameterizeResult& total, const ParameterizeResult& pass) {
   total.slim_amg_fallbacks += pass.slim_amg_fallbacks;
 }
 
+/// options.split with the pipeline's seed, squeeze test and seam smoothing.
+SplitChartsOptions split_options(const AtlasOptions& options) {
+  SplitChartsOptions split = options.split;
+  split.seed = options.cut.segment.seed;
+  split.split_squeezed = options.split_squeezed;
+  split.squeeze_ratio = options.squeeze.ratio;
+  split.squeeze_fraction = options.squeeze.fraction;
+  split.smooth_seams = split.smooth_seams && options.cut.segment.smooth_seams;
+  return split;
+}
+
 }  // namespace
 
 const char* to_string(Pipeline pipeline) {
@@ -128,12 +139,7 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
   {
     stage("parameterize");
     StageTimer timer(result.seconds, "parameterize");
-    SplitChartsOptions split = options.split;
-    split.seed = options.cut.segment.seed;
-    split.split_squeezed = options.split_squeezed;
-    split.squeeze_ratio = options.squeeze.ratio;
-    split.squeeze_fraction = options.squeeze.fraction;
-    split.smooth_seams = split.smooth_seams && options.cut.segment.smooth_seams;
+    const SplitChartsOptions split = split_options(options);
     // The segment pipeline splits charts after this unwrap: those it will split for their
     // distortion need not be optimized to the end.
     result.parameterization =
@@ -217,7 +223,18 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
     stage("pack");
     StageTimer timer(result.seconds, "pack");
     try {
-      result.packing = pack(mesh, options.pack);
+      if (options.pipeline == Pipeline::segment && options.pack_split.target > 0.0) {
+        result.packing = pack_with_splits(mesh, options.parameterize, split_options(options),
+                                          options.pack, options.pack_split, result.pack_split);
+        if (result.pack_split.kept > 0) {
+          result.parameterization.charts += result.pack_split.kept;
+          result.segmentation.regions = result.parameterization.charts;
+          add_slim_work(result.parameterization, result.pack_split.parameterization);
+          count_uv_triangles(mesh, result.parameterization);
+        }
+      } else {
+        result.packing = pack(mesh, options.pack);
+      }
     } catch (const Error& e) {
       if (e.code() != ErrorCode::invalid_option || options.pack.method == PackMethod::grid) throw;
       result.pack_fallback = e.what();  // e.g. too many charts for the padding: never fail on it

@@ -801,14 +801,18 @@ PackMethod parse_pack_method(const std::string& name) {
               "unknown pack method '" + name + "' (expected grid, skyline or horizon)");
 }
 
-PackResult pack(Mesh& mesh, const PackOptions& options) {
+namespace {
+
+/// pack(), and with at_least > 0 (skyline / horizon) pack_at_least(): false, with the UVs
+/// untouched, when no order packs that scale.
+bool pack_charts(Mesh& mesh, const PackOptions& options, double at_least, PackResult& out) {
   using OpenMesh::FaceHandle;
   using OpenMesh::HalfedgeHandle;
 
   if (options.method == PackMethod::grid) {
-    PackResult result = pack_grid(mesh, options);
-    result.method = PackMethod::grid;
-    return result;
+    out = pack_grid(mesh, options);
+    out.method = PackMethod::grid;
+    return true;
   }
   if (options.method != PackMethod::skyline && options.method != PackMethod::horizon)
     throw Error(ErrorCode::invalid_option, "unknown pack method");
@@ -843,7 +847,10 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
   PackResult result;
   result.method = options.method;
   result.charts = static_cast<std::size_t>(k);
-  if (k == 0) return result;
+  if (k == 0) {
+    out = result;
+    return true;
+  }
 
   std::vector<Chart> charts;
   charts.reserve(static_cast<std::size_t>(k));
@@ -978,7 +985,25 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
     }
     return now.fit;
   };
-  if (!fits(upper, 0.9 * upper)) {
+  // Bisection of a bracket [lo fits, hi does not] down to kScaleTolerance.
+  auto bisect = [&](double lo, double hi) {
+    while (hi > lo * (1.0 + kScaleTolerance) && result.attempts < kMaxAttempts) {
+      const double mid = std::sqrt(lo * hi);
+      const bool last =
+          !(hi > mid * (1.0 + kScaleTolerance)) || result.attempts + 1 >= kMaxAttempts;
+      if (fits(mid, last ? -1.0 : std::sqrt(mid * hi)))
+        lo = mid;
+      else
+        hi = mid;
+    }
+  };
+  if (at_least > 0.0) {
+    // The required scale first: if it does not fit, nothing is written. Then the largest
+    // scale the search finds above it.
+    const bool above = at_least < upper;
+    if (!fits(at_least, above ? upper : -1.0)) return false;
+    if (above && !fits(upper, -1.0)) bisect(at_least, upper);
+  } else if (!fits(upper, 0.9 * upper)) {
     double hi = upper, lo = 0.9 * upper;
     while (!fits(lo, lo * 0.7)) {
       hi = lo;
@@ -991,15 +1016,7 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
                         std::to_string(options.padding) +
                         " texels of padding; lower the padding or raise the resolution");
     }
-    while (hi > lo * (1.0 + kScaleTolerance) && result.attempts < kMaxAttempts) {
-      const double mid = std::sqrt(lo * hi);
-      const bool last =
-          !(hi > mid * (1.0 + kScaleTolerance)) || result.attempts + 1 >= kMaxAttempts;
-      if (fits(mid, last ? -1.0 : std::sqrt(mid * hi)))
-        lo = mid;
-      else
-        hi = mid;
-    }
+    bisect(lo, hi);
   }
   result.scale = best_scale;
 
@@ -1029,7 +1046,24 @@ PackResult pack(Mesh& mesh, const PackOptions& options) {
     area += 0.5 * std::abs(cross(uv[h0], uv[h1], uv[h2]));
   }
   result.utilization = area;
+  out = result;
+  return true;
+}
+
+}  // namespace
+
+PackResult pack(Mesh& mesh, const PackOptions& options) {
+  PackResult result;
+  pack_charts(mesh, options, 0.0, result);
   return result;
+}
+
+bool pack_at_least(Mesh& mesh, const PackOptions& options, double scale, PackResult& result) {
+  if (options.method == PackMethod::grid)
+    throw Error(ErrorCode::invalid_option, "pack_at_least: the grid packing has no common scale");
+  if (!(scale > 0.0) || !std::isfinite(scale))
+    throw Error(ErrorCode::invalid_option, "pack_at_least: the scale must be positive and finite");
+  return pack_charts(mesh, options, scale, result);
 }
 
 }  // namespace diskify

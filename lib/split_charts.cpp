@@ -20,6 +20,8 @@
 #include "diskify/error.hpp"
 #include "diskify/merge.hpp"
 #include "diskify/overlap.hpp"
+#include "diskify/pack.hpp"
+#include "diskify/smooth_seams.hpp"
 #include "diskify/topology.hpp"
 #include "diskify/voronoi.hpp"
 
@@ -732,6 +734,170 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
   result.mean_chart_distortion = total > 0.0 ? weighted / total : 0.0;
   count_uv_triangles(mesh, result.parameterization);  // the final UVs' counts
   return result;
+}
+
+namespace {
+
+/// A chart's principal axis (of its faces' UV centroids, weighted by UV area) and its extent
+/// along it, and the face whose centroid lies farthest back along it.
+struct ChartAxis {
+  double extent = 0.0;
+  int end_face = -1;
+};
+
+ChartAxis chart_axis(const Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, const int* faces, int nf) {
+  double w = 0.0, mx = 0.0, my = 0.0, sxx = 0.0, sxy = 0.0, syy = 0.0;
+  for (int i = 0; i < nf; ++i) {
+    Vec2 p[3];
+    int j = 0;
+    for (HalfedgeHandle h : mesh.fh_range(FaceHandle(faces[i]))) p[j++] = uv[h];
+    const double a = 0.5 * std::abs((p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) -
+                                    (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]));
+    const Vec2 c = (p[0] + p[1] + p[2]) / 3.0;
+    w += a;
+    mx += a * c[0];
+    my += a * c[1];
+    sxx += a * c[0] * c[0];
+    sxy += a * c[0] * c[1];
+    syy += a * c[1] * c[1];
+  }
+  ChartAxis out;
+  if (!(w > 0.0)) return out;
+  mx /= w;
+  my /= w;
+  const double cxx = sxx / w - mx * mx, cxy = sxy / w - mx * my, cyy = syy / w - my * my;
+  const double angle = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
+  const double ux = std::cos(angle), uy = std::sin(angle);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo, back = lo;
+  for (int i = 0; i < nf; ++i) {
+    double sum = 0.0;
+    for (HalfedgeHandle h : mesh.fh_range(FaceHandle(faces[i]))) {
+      const double t = ux * uv[h][0] + uy * uv[h][1];
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+      sum += t;
+    }
+    if (sum < back) {
+      back = sum;
+      out.end_face = faces[i];
+    }
+  }
+  out.extent = hi - lo;
+  return out;
+}
+
+}  // namespace
+
+PackResult pack_with_splits(Mesh& mesh, const ParameterizeOptions& param,
+                            const SplitChartsOptions& split, const PackOptions& pack_options,
+                            const PackSplitOptions& options, PackSplitResult& result) {
+  if (!(options.target >= 0.0 && options.target <= 1.0))
+    throw Error(ErrorCode::invalid_option, "pack split target must be in [0, 1]");
+  if (options.max_splits < 0 || options.max_refused < 0 || options.max_faces < 0)
+    throw Error(ErrorCode::invalid_option, "pack split counts must be >= 0");
+  if (!(options.min_gain >= 0.0))
+    throw Error(ErrorCode::invalid_option, "pack split min_gain must be >= 0");
+  result = PackSplitResult{};
+  PackResult packed = pack(mesh, pack_options);
+  result.utilization_before = packed.utilization;
+  if (!(options.target > 0.0)) return packed;
+
+  auto region = face_region(mesh);
+  auto uv = halfedge_uv(mesh);
+  std::unique_ptr<DualGraph> dual;
+  std::unique_ptr<FpsVoronoi> voronoi;
+  FaceSetTopology topology(mesh);
+  std::vector<FaceTerms> terms;
+  std::vector<int> cell_of, side0, side1;
+  std::vector<char> refused;
+  std::vector<Vec2> saved;
+  int refusals = 0;
+  while (packed.utilization < options.target &&
+         static_cast<int>(result.kept) < options.max_splits && refusals < options.max_refused) {
+    const detail::FacesByRegion groups = detail::group_faces_by_region(mesh, region);
+    const int k = groups.regions();
+    refused.resize(static_cast<std::size_t>(k), 0);
+    // After packing every chart has the same texel density: the longest one limits the scale.
+    int chart = -1;
+    ChartAxis axis;
+    for (int r = 0; r < k; ++r) {
+      const int nf = groups.start[r + 1] - groups.start[r];
+      if (refused[r] || nf < 2 || nf > options.max_faces) continue;
+      const ChartAxis a = chart_axis(mesh, uv, groups.faces.data() + groups.start[r], nf);
+      if (a.end_face >= 0 && a.extent > axis.extent) {
+        axis = a;
+        chart = r;
+      }
+    }
+    if (chart < 0) break;
+    const std::vector<int> faces(groups.faces.begin() + groups.start[chart],
+                                 groups.faces.begin() + groups.start[chart + 1]);
+    if (!dual) {
+      dual = std::make_unique<DualGraph>(build_dual_graph(mesh, Metric::geodesic));
+      voronoi = std::make_unique<FpsVoronoi>(*dual);
+    }
+    ++result.trials;
+    auto refuse = [&]() {
+      refused[chart] = 1;
+      ++refusals;
+    };
+    voronoi->partition(faces, 2, split.seed ^ (0x94D049BB133111EBull * result.trials), cell_of,
+                       axis.end_face);
+    side0.clear();
+    side1.clear();
+    for (std::size_t j = 0; j < faces.size(); ++j)
+      (cell_of[j] == 0 ? side0 : side1).push_back(faces[j]);
+    if (side0.empty() || side1.empty() || !topology.is_disk(side0) || !topology.is_disk(side1)) {
+      refuse();
+      continue;
+    }
+    saved.resize(mesh.n_halfedges());
+    for (HalfedgeHandle h : mesh.halfedges()) saved[std::size_t(h.idx())] = uv[h];
+    const PackResult before = packed;
+    for (int f : side1) region[FaceHandle(f)] = k;
+    const std::vector<int> changed = {chart, k};
+    if (split.smooth_seams) {
+      std::vector<int> labels(mesh.n_faces());
+      for (auto f : mesh.faces()) labels[std::size_t(f.idx())] = region[f];
+      if (smooth_seams(mesh, labels, split.smooth, &changed).replacements > 0)
+        for (int f : faces) region[FaceHandle(f)] = labels[std::size_t(f)];
+    }
+    accumulate(result.parameterization, parameterize_regions(mesh, param, changed));
+    bool ok = true;
+    for (int r : changed) {
+      std::vector<int>& side = r == chart ? side0 : side1;
+      side.clear();
+      for (int f : faces)
+        if (region[FaceHandle(f)] == r) side.push_back(f);
+      const ChartMeasure m =
+          measure_chart(mesh, uv, side.data(), static_cast<int>(side.size()), split, terms);
+      ok = ok && !(m.distortion() > split.max_distortion) && std::isfinite(m.distortion()) &&
+           !squeezed(m, split);
+    }
+    ok = ok && find_chart_overlaps(mesh, &changed).empty();
+    if (ok) {
+      try {
+        // The utilization is the scale squared times the charts' 3D area: the gain asked
+        // for is a scale, and a packing that does not reach it stops after one try.
+        PackResult now;
+        ok = pack_at_least(mesh, pack_options, before.scale * std::sqrt(1.0 + options.min_gain),
+                           now);
+        if (ok) packed = now;
+      } catch (const Error& e) {
+        if (e.code() != ErrorCode::invalid_option) throw;
+        ok = false;  // the charts no longer fit the padding: keep the packing that did
+      }
+    }
+    if (ok) {
+      ++result.kept;
+      continue;
+    }
+    for (int f : faces) region[FaceHandle(f)] = chart;
+    for (HalfedgeHandle h : mesh.halfedges()) uv[h] = saved[std::size_t(h.idx())];
+    packed = before;
+    refuse();
+  }
+  return packed;
 }
 
 }  // namespace diskify

@@ -549,6 +549,39 @@ TEST_CASE("pack: deterministic, bit-identical UVs, for every thread count") {
   expect_error([&] { diskify::pack(mesh, o); }, diskify::ErrorCode::invalid_option, "threads");
 }
 
+TEST_CASE("pack_at_least: no packing below the scale asked for, the UVs untouched") {
+  for (PackMethod method : {PackMethod::skyline, PackMethod::horizon}) {
+    INFO(diskify::to_string(method));
+    Mesh start = spot_charts();
+    Mesh plain = start;
+    const auto o = options_for(method, 1024);
+    const diskify::PackResult full = diskify::pack(plain, o);
+    // Above what the search found: at most one packing per order, and nothing written.
+    Mesh above = start;
+    diskify::PackResult r;
+    CHECK_FALSE(diskify::pack_at_least(above, o, 1.5 * full.scale, r));
+    CHECK(differing_uvs(above, start) == 0);
+    // Below it: a packing at that scale or larger.
+    Mesh below = start;
+    REQUIRE(diskify::pack_at_least(below, o, 0.8 * full.scale, r));
+    CHECK(r.scale >= 0.8 * full.scale);
+    CHECK(r.scale > 0.95 * full.scale);
+    check_packing(below, r, o);
+    check_density(below, r);
+    diskify::PackResult again;
+    Mesh twice = start;
+    REQUIRE(diskify::pack_at_least(twice, o, 0.8 * full.scale, again));
+    CHECK(differing_uvs(twice, below) == 0);
+    for (const double bad : {0.0, -1.0, std::nan(""), std::numeric_limits<double>::infinity()})
+      expect_error([&] { diskify::pack_at_least(twice, o, bad, again); },
+                   diskify::ErrorCode::invalid_option, "scale");
+  }
+  Mesh mesh = spot_charts();
+  diskify::PackResult r;
+  expect_error([&] { diskify::pack_at_least(mesh, options_for(PackMethod::grid), 0.1, r); },
+               diskify::ErrorCode::invalid_option, "grid");
+}
+
 TEST_CASE("pack: 1280 charts, fast") {
   Mesh mesh = icosphere_patches(5, 3);
   REQUIRE(region_count(mesh) == 1280);

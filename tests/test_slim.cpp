@@ -359,6 +359,109 @@ TEST_CASE("split_charts: small charts merge back where the union stays within th
   }
 }
 
+TEST_CASE("pack_with_splits: a long strip is cut across until the packing fills the square") {
+  // A flat 24 x 1 strip, one chart: whatever the packer does, it fills a few percent of the
+  // square. Each kept split cuts it across and raises the utilization by at least min_gain.
+  auto strip = []() {
+    Mesh mesh = one_chart(fixtures::grid(48, 2, false, false,
+                                         [](int i, int j) { return Vec3(0.5 * i, 0.5 * j, 0); }));
+    diskify::parameterize(mesh, slim());
+    return mesh;
+  };
+  diskify::SplitChartsOptions split;
+  split.max_distortion = 0.35;
+  diskify::PackOptions pack;
+  const diskify::PackSplitOptions options;
+  Mesh mesh = strip();
+  diskify::PackSplitResult r;
+  const diskify::PackResult packed =
+      diskify::pack_with_splits(mesh, slim(), split, pack, options, r);
+  MESSAGE("utilization " << r.utilization_before << " -> " << packed.utilization << ", " << r.kept
+                         << " of " << r.trials << " splits kept");
+  CHECK(r.kept >= 2);
+  CHECK(r.kept <= static_cast<std::size_t>(options.max_splits));
+  CHECK(r.trials == r.kept);  // every split paid until the target was reached
+  CHECK(packed.utilization >= options.target);
+  CHECK(packed.charts == r.kept + 1);
+  CHECK(packed.utilization >= r.utilization_before *
+                                  std::pow(1.0 + options.min_gain, static_cast<double>(r.kept)) *
+                                  (1.0 - 1e-9));
+  CHECK(packed.utilization > 4.0 * r.utilization_before);
+  // Every chart a disk, across the strip (none as long as it), within the bound, in the
+  // square, no overlap, no flip.
+  auto region = diskify::face_region(mesh);
+  std::vector<std::vector<int>> charts(packed.charts);
+  std::vector<double> lo(packed.charts, 1e9), hi(packed.charts, -1e9);
+  for (auto f : mesh.faces()) {
+    const auto c = static_cast<std::size_t>(region[f]);
+    REQUIRE(c < charts.size());
+    charts[c].push_back(f.idx());
+    for (auto v : mesh.fv_range(f)) {
+      lo[c] = std::min(lo[c], mesh.point(v)[0]);
+      hi[c] = std::max(hi[c], mesh.point(v)[0]);
+    }
+  }
+  for (std::size_t c = 0; c < charts.size(); ++c) {
+    CHECK(checks::is_disk(mesh, charts[c]));
+    CHECK(hi[c] - lo[c] < 16.0);
+  }
+  for (double d : diskify::chart_distortions(mesh)) CHECK(d <= 0.35);
+  CHECK(diskify::find_chart_overlaps(mesh).empty());
+  CHECK(flips(mesh) == 0);
+  auto uv = diskify::halfedge_uv(mesh);
+  for (auto h : mesh.halfedges())
+    if (!mesh.is_boundary(h)) {
+      CHECK(uv[h][0] >= 0.0);
+      CHECK(uv[h][0] <= 1.0);
+      CHECK(uv[h][1] >= 0.0);
+      CHECK(uv[h][1] <= 1.0);
+    }
+  // The same input gives the same UVs, bit for bit.
+  Mesh again = strip();
+  diskify::PackSplitResult r2;
+  diskify::pack_with_splits(again, slim(), split, pack, options, r2);
+  auto uv2 = diskify::halfedge_uv(again);
+  for (auto h : mesh.halfedges()) {
+    if (mesh.is_boundary(h)) continue;
+    CHECK(uv[h][0] == uv2[h][0]);
+    CHECK(uv[h][1] == uv2[h][1]);
+  }
+  // A gain no split can reach: every trial refused, and the mesh ends as pack() leaves it.
+  diskify::PackSplitOptions never = options;
+  never.min_gain = 100.0;
+  Mesh refused = strip(), plain = strip();
+  diskify::PackSplitResult r3;
+  diskify::pack_with_splits(refused, slim(), split, pack, never, r3);
+  diskify::pack(plain, pack);
+  CHECK(r3.kept == 0);
+  CHECK(r3.trials == 1);  // one chart: refused once, nothing left to try
+  auto uv_refused = diskify::halfedge_uv(refused);
+  auto uv_plain = diskify::halfedge_uv(plain);
+  auto region_refused = diskify::face_region(refused);
+  for (auto f : refused.faces()) CHECK(region_refused[f] == 0);
+  for (auto h : refused.halfedges()) {
+    if (refused.is_boundary(h)) continue;
+    CHECK(uv_refused[h][0] == uv_plain[h][0]);
+    CHECK(uv_refused[h][1] == uv_plain[h][1]);
+  }
+  // Target 0: no trial. Bad values are refused.
+  diskify::PackSplitOptions off = options;
+  off.target = 0.0;
+  Mesh untouched = strip();
+  diskify::PackSplitResult r4;
+  diskify::pack_with_splits(untouched, slim(), split, pack, off, r4);
+  CHECK(r4.trials == 0);
+  for (int bad = 0; bad < 4; ++bad) {
+    diskify::PackSplitOptions o = options;
+    if (bad == 0) o.target = 1.5;
+    if (bad == 1) o.target = std::nan("");
+    if (bad == 2) o.min_gain = -0.1;
+    if (bad == 3) o.max_splits = -1;
+    CHECK_THROWS_AS(diskify::pack_with_splits(untouched, slim(), split, pack, o, r4),
+                    diskify::Error);
+  }
+}
+
 TEST_CASE("split_charts: the short split cuts across a long chart, not along it") {
   // A 12 x 1 strip with a bump near one end: the distortion is at the bump, so the split along
   // the boundary runs from the end's boundary to the far end, lengthwise; the seeded Voronoi

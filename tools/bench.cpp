@@ -142,6 +142,9 @@ int main(int argc, char** argv) {
   double through_seed = diskify::SplitChartsOptions{}.through_seed;
   int split_rounds = diskify::SplitChartsOptions{}.max_rounds;
   double merge_back = diskify::SplitChartsOptions{}.merge_back;
+  double pack_target = diskify::PackSplitOptions{}.target;
+  double pack_gain = diskify::PackSplitOptions{}.min_gain;
+  int pack_splits = diskify::PackSplitOptions{}.max_splits;
   int slim_iterations = diskify::ParameterizeOptions{}.slim_iterations;
   double slim_tolerance = diskify::ParameterizeOptions{}.slim_tolerance;
   int threads = diskify::ParameterizeOptions{}.threads;
@@ -242,6 +245,22 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0))
       ->check(tools::not_nan_check())
       ->capture_default_str();
+  app.add_option("--pack-target", pack_target,
+                 "segment pipeline: while the packing fills less than this of the square, split "
+                 "the longest chart across its length and pack again (0: never)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->check(tools::not_nan_check())
+      ->capture_default_str();
+  app.add_option("--pack-gain", pack_gain,
+                 "segment pipeline: a split for the packing is kept if it raises the "
+                 "utilization by more than this fraction")
+      ->check(CLI::Range(0.0, 10.0))
+      ->check(tools::not_nan_check())
+      ->capture_default_str();
+  app.add_option("--pack-splits", pack_splits,
+                 "segment pipeline: splits for the packing kept at most")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   app.add_option("--short-split", short_split,
                  "segment pipeline: take the seeded Voronoi split of a chart instead of the split "
                  "along its boundary when its seam is shorter than this fraction of the other's "
@@ -331,6 +350,9 @@ int main(int argc, char** argv) {
     base_atlas.split.through_seed = through_seed;
     base_atlas.split.max_rounds = split_rounds;
     base_atlas.split.merge_back = merge_back;
+    base_atlas.pack_split.target = pack_target;
+    base_atlas.pack_split.min_gain = pack_gain;
+    base_atlas.pack_split.max_splits = pack_splits;
     base_atlas.cones.seam_weight = tools::parse_seam_weight(seam_weight);
     diskify::CutOptions base;
     base.graph.weight = diskify::parse_boundary_weight(weight);

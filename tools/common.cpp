@@ -185,6 +185,14 @@ void add_common_options(CLI::App& app, CommonArgs& a, const std::string& default
                  "scale, evenly in [0, 90) degrees (1: only the minimum-area rectangle's)")
       ->check(CLI::Range(1, 90))
       ->capture_default_str();
+  app.add_option("--pack-target", a.pack_target,
+                 "diskify-segment: while the packing fills less than this fraction of the "
+                 "square, split the longest chart across its length (into two disks within "
+                 "--max-distortion) and pack again; a split is kept if it raises the "
+                 "utilization by more than 2%, at most 4 (0: never)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->check(not_nan_check())
+      ->capture_default_str();
   app.add_option("--layout", a.layout, "also draw the UV layout to FILE.svg or FILE.png");
   app.add_option("--render", a.render,
                  "also render the mesh in 3D colored by chart (the segmentation picture) to "
@@ -292,6 +300,7 @@ AtlasOptions atlas_options(const CommonArgs& a) {
   o.pack.padding = a.padding;
   o.pack.angles = a.pack_angles;
   o.pack.threads = a.threads;
+  o.pack_split.target = a.pack_target;
   return o;
 }
 
@@ -521,6 +530,10 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& a) {
                   {"resolution", a.resolution},
                   {"padding", a.padding},
                   {"angles", a.pack_angles},
+                  {"target", a.pack_target},
+                  {"split_trials", run.pack_split.trials},
+                  {"splits", run.pack_split.kept},
+                  {"utilization_before_splits", run.pack_split.utilization_before},
                   {"utilization", run.packing.utilization},
                   {"texel_scale", run.packing.scale},
                   {"grid_side", run.packing.grid_side},

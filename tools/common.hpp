@@ -79,6 +79,7 @@ struct CommonArgs {
   int resolution = diskify::PackOptions{}.resolution;
   double padding = diskify::PackOptions{}.padding;
   int pack_angles = diskify::PackOptions{}.angles;
+  double pack_target = diskify::PackSplitOptions{}.target;
   std::string render, checker;  ///< 3D pictures: by region, with a checker texture
   int picture_size = diskify::LayoutOptions{}.size;  ///< side of every picture
   double azimuth = diskify::RenderOptions{}.azimuth, elevation = diskify::RenderOptions{}.elevation;

@@ -59,6 +59,10 @@ struct AtlasOptions {
     return c;
   }();
   PackOptions pack;
+  /// Pipeline::segment: while the packing fills less than pack_split.target of the square, the
+  /// longest chart is split across its length and the charts packed again (pack_with_splits in
+  /// split_charts.hpp; within split's distortion bound). Its trials count in the "pack" stage.
+  PackSplitOptions pack_split;
   bool unwrap = true;  ///< false: stop after the segmentation or the cut (no UVs, no packing)
   /// Called when a stage starts, with its name ("repair", "voronoi", ..., "pack"); may be empty.
   std::function<void(const std::string&)> progress;
@@ -78,6 +82,7 @@ struct AtlasResult {
   /// In Pipeline::cut a disk they split is no longer one chart per component.
   ZeroAreaResult zero_area;
   PackResult packing;
+  PackSplitResult pack_split;  ///< Pipeline::segment
   /// Why the grid packing was used instead of the requested packer (the charts could not fit at
   /// the requested padding and resolution), or empty.
   std::string pack_fallback;

@@ -105,4 +105,12 @@ PackResult pack_grid(Mesh& mesh, const PackOptions& options = {});
 /// at this resolution), and diskify::Error(invalid_input) for bad region ids or non-finite UVs.
 PackResult pack(Mesh& mesh, const PackOptions& options = {});
 
+/// pack() (skyline or horizon) for a caller that wants a packing only if it beats one it has:
+/// first tries `scale` (PackResult::scale's units); if no placement order packs it, returns
+/// false and leaves the UVs as they were (one packing per order instead of a whole search);
+/// otherwise searches the largest scale from there up, writes the UVs and `result`, and returns
+/// true. Throws what pack() throws, and Error(invalid_option) for the grid method or a scale
+/// that is not positive and finite.
+bool pack_at_least(Mesh& mesh, const PackOptions& options, double scale, PackResult& result);
+
 }  // namespace diskify

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "diskify/mesh.hpp"
+#include "diskify/pack.hpp"
 #include "diskify/parameterize.hpp"
 #include "diskify/smooth_seams.hpp"
 
@@ -174,5 +175,39 @@ std::vector<double> chart_distortions(Mesh& mesh);
 SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
                                const SplitChartsOptions& options = {},
                                const std::vector<int>& given_up = {});
+
+/// Splits for the packing (segment pipeline): a greedy packer in a square cannot do better than
+/// its longest chart lets it, and a few long charts (a strip, a limb) leave most of the square
+/// empty whatever the order. While the packing uses less than `target` of the square, the
+/// chart with the longest principal extent is split across its length into two disks (the
+/// farthest-point Voronoi split whose first sample is its face farthest along that axis), the
+/// two are unwrapped again, and the packing is done again; the split is kept if both new maps
+/// are within the split options' distortion bound, do not overlap and are not squeezed, and
+/// the packing's utilization grows by more than `min_gain` (relative); otherwise both charts'
+/// regions and UVs are put back as they were, and the next longest chart is tried.
+struct PackSplitOptions {
+  double target = 0.65;    ///< try splits while the utilization is below this (0: never)
+  int max_splits = 4;      ///< splits kept at most (>= 0)
+  int max_refused = 2;     ///< trials refused before giving up (>= 0)
+  double min_gain = 0.02;  ///< a split must raise the utilization by this fraction (>= 0)
+  /// No trial for a chart above this many faces: it unwraps the chart again, and the packer's
+  /// whole run too (see PackOptions), so on big meshes one trial costs seconds.
+  int max_faces = 60000;
+};
+
+struct PackSplitResult {
+  std::size_t trials = 0;               ///< splits tried
+  std::size_t kept = 0;                 ///< splits kept
+  double utilization_before = 0.0;      ///< of the first packing
+  ParameterizeResult parameterization;  ///< totals over the trials' unwraps
+};
+
+/// Packs the charts of face_region(mesh) (ids 0..k-1, each a disk with its map) with `pack`,
+/// then makes the splits above; returns the final packing (of the UVs the mesh ends with).
+/// Region ids stay 0..k'-1 (a kept split's second chart gets the next id). Deterministic.
+/// Throws what pack() throws, and Error(invalid_option) for options out of range.
+PackResult pack_with_splits(Mesh& mesh, const ParameterizeOptions& param,
+                            const SplitChartsOptions& split, const PackOptions& pack,
+                            const PackSplitOptions& options, PackSplitResult& result);
 
 }  // namespace diskify
