@@ -800,7 +800,8 @@ PackResult pack_with_splits(Mesh& mesh, const ParameterizeOptions& param,
   result = PackSplitResult{};
   PackResult packed = pack(mesh, pack_options);
   result.utilization_before = packed.utilization;
-  if (!(options.target > 0.0)) return packed;
+  // The grid packing has no common scale to gain on.
+  if (!(options.target > 0.0) || pack_options.method == PackMethod::grid) return packed;
 
   auto region = face_region(mesh);
   auto uv = halfedge_uv(mesh);

@@ -203,9 +203,10 @@ struct PackSplitResult {
 };
 
 /// Packs the charts of face_region(mesh) (ids 0..k-1, each a disk with its map) with `pack`,
-/// then makes the splits above; returns the final packing (of the UVs the mesh ends with).
-/// Region ids stay 0..k'-1 (a kept split's second chart gets the next id). Deterministic.
-/// Throws what pack() throws, and Error(invalid_option) for options out of range.
+/// then makes the splits above (none for the grid packing, whose cells have no common scale);
+/// returns the final packing (of the UVs the mesh ends with). Region ids stay 0..k'-1 (a kept
+/// split's second chart gets the next id). Deterministic. Throws what pack() throws, and
+/// Error(invalid_option) for options out of range.
 PackResult pack_with_splits(Mesh& mesh, const ParameterizeOptions& param,
                             const SplitChartsOptions& split, const PackOptions& pack,
                             const PackSplitOptions& options, PackSplitResult& result);
