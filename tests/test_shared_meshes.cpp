@@ -279,6 +279,26 @@ TEST_CASE("diskify-segment: same seed gives byte-identical files") {
   CHECK(slurp((dir / "a.regions.ply").string()) == slurp((dir / "b.regions.ply").string()));
 }
 
+TEST_CASE("diskify-segment: huge pages by default, off on request, the same bytes either way") {
+  const std::string in = std::string(DISKIFY_SOURCE_DIR) + "/data/spot.obj";
+  const fs::path dir = scratch_dir("huge-pages");
+  const std::string env[] = {"env -u GLIBC_TUNABLES ",
+                             "env -u GLIBC_TUNABLES DISKIFY_HUGE_PAGES=0 "};
+  for (int i = 0; i < 2; ++i) {
+    const std::string base = (dir / (i == 0 ? "on" : "off")).string();
+    REQUIRE(run_tool("'" + in + "' -q -o '" + base + ".obj' --report '" + base + ".json'",
+                     (env[i] + DISKIFY_SEGMENT_TOOL).c_str()) == 0);
+  }
+  CHECK(slurp((dir / "on.obj").string()) == slurp((dir / "off.obj").string()));
+  CHECK(slurp((dir / "on.regions.txt").string()) == slurp((dir / "off.regions.txt").string()));
+  const std::string on = slurp((dir / "on.json").string()),
+                    off = slurp((dir / "off.json").string());
+#if defined(__linux__) && defined(__GLIBC__)
+  CHECK(on.find("\"huge_pages\": true") != std::string::npos);
+#endif
+  CHECK(off.find("\"huge_pages\": false") != std::string::npos);
+}
+
 TEST_CASE("diskify-segment: bad input gives an error and no output file") {
   const fs::path dir = scratch_dir("bad");
   auto write = [&](const char* name, const std::string& text) {

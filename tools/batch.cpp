@@ -189,6 +189,7 @@ void remove_stale_temporaries(const std::string& outdir, const std::vector<std::
 }  // namespace
 
 int main(int argc, char** argv) {
+  tools::use_huge_pages(argv);
   CLI::App app{
       "diskify-batch: run diskify-segment or diskify-cut over many meshes, one isolated process "
       "per mesh. A mesh that fails, crashes, runs out of memory or time is recorded and the batch "

@@ -123,6 +123,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tools::use_huge_pages(argv);
   CLI::App app{
       "diskify-bench: run Diskify's stages over mesh files or folders and print CSV with the "
       "median wall seconds of each stage over --runs runs, plus counts and quality figures."};

@@ -1,8 +1,12 @@
 #include "common.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -462,8 +466,29 @@ nlohmann::json cut_report(Run& run, const CommonArgs& a, const CutArgs& cut_args
   return j;
 }
 
+void use_huge_pages(char** argv) {
+#if defined(__linux__) && defined(__GLIBC__)
+  const char* wanted = std::getenv("DISKIFY_HUGE_PAGES");
+  if (wanted && std::strcmp(wanted, "0") == 0) return;
+  if (std::getenv("GLIBC_TUNABLES")) return;
+  const char* preload = std::getenv("LD_PRELOAD");
+  if (preload && (std::strstr(preload, "valgrind") || std::strstr(preload, "vgpreload"))) return;
+  if (::setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1) != 0) return;
+  ::execv("/proc/self/exe", argv);
+  ::unsetenv("GLIBC_TUNABLES");  // not re-executed: run as is
+#else
+  (void)argv;
+#endif
+}
+
+bool huge_pages_enabled() {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  return tunables && std::strstr(tunables, "glibc.malloc.hugetlb=1") != nullptr;
+}
+
 void add_common_report(nlohmann::json& report, Run& run, const CommonArgs& a,
                        const diskify::UvMesh& uv) {
+  report["huge_pages"] = huge_pages_enabled();
   if (!a.layout.empty()) report["outputs"]["layout"] = a.layout;
   if (!a.render.empty()) report["outputs"]["render"] = a.render;
   if (!a.checker.empty()) report["outputs"]["checker"] = a.checker;

@@ -182,6 +182,19 @@ nlohmann::json atlas_json(const Run& run, const CommonArgs& args);
 /// the option for a bad value.
 diskify::SegmentOptions segment_options(const CommonArgs& args);
 
+/// Transparent huge pages for the tool's heap, where the machine offers them only on request
+/// (Debian's default, "madvise"): unless GLIBC_TUNABLES is already set (the user's own, or
+/// this call's in the re-executed process), DISKIFY_HUGE_PAGES is 0, or the process runs under
+/// valgrind, sets GLIBC_TUNABLES=glibc.malloc.hugetlb=1 and re-executes /proc/self/exe with the
+/// same arguments, so that malloc asks the kernel for 2 MiB pages. The unwrap allocates and
+/// frees large arrays chart after chart, and on this machine (a VM) faulting their 4 KiB pages
+/// in took up to a fifth of the run: diskify-segment on turbineblade 3.18 -> 2.50 s, peak
+/// memory 2-7% higher (BENCHMARKS.md, "Huge pages"). If the re-execution fails, the tool runs
+/// as is. Call first in main(), before any output. Linux with glibc only.
+void use_huge_pages(char** argv);
+/// Whether this process's malloc uses huge pages (GLIBC_TUNABLES holds glibc.malloc.hugetlb=1).
+bool huge_pages_enabled();
+
 /// Parses the command line and runs `run`, turning every exception into a one-line
 /// "<tool>: error: ..." on stderr and exit status 1 (2 for usage errors, from CLI11).
 int tool_main(CLI::App& app, int argc, char** argv, const char* tool,

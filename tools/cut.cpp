@@ -64,6 +64,7 @@ int run(const tools::CommonArgs& a, const tools::CutArgs& cut_args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tools::use_huge_pages(argv);
   CLI::App app{
       "diskify-cut: cut every connected component of a triangle mesh open into one topological "
       "disk along region boundaries (Algorithm 3), and unwrap it with Tutte's embedding.\nWrites "

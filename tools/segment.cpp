@@ -64,6 +64,7 @@ int run(const tools::CommonArgs& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tools::use_huge_pages(argv);
   CLI::App app{
       "diskify-segment: cut a triangle mesh into topological disks (charts) and write a UV "
       "atlas.\nReads OBJ, OFF, PLY (ascii/binary) and STL; writes an OBJ with the input's own "
