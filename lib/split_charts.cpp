@@ -870,6 +870,10 @@ PackResult pack_with_splits(Mesh& mesh, const ParameterizeOptions& param,
       side.clear();
       for (int f : faces)
         if (region[FaceHandle(f)] == r) side.push_back(f);
+      if (side.empty()) {  // smooth_seams keeps every region, so not expected
+        ok = false;
+        continue;
+      }
       const ChartMeasure m =
           measure_chart(mesh, uv, side.data(), static_cast<int>(side.size()), split, terms);
       ok = ok && !(m.distortion() > split.max_distortion) && std::isfinite(m.distortion()) &&
