@@ -420,12 +420,16 @@ TEST_CASE("pack_with_splits: a long strip is cut across until the packing fills 
   Mesh again = strip();
   diskify::PackSplitResult r2;
   diskify::pack_with_splits(again, slim(), split, pack, options, r2);
-  auto uv2 = diskify::halfedge_uv(again);
-  for (auto h : mesh.halfedges()) {
-    if (mesh.is_boundary(h)) continue;
-    CHECK(uv[h][0] == uv2[h][0]);
-    CHECK(uv[h][1] == uv2[h][1]);
-  }
+  // Corners (face halfedges) whose UVs differ between two copies of one mesh, bit for bit.
+  auto differing = [](Mesh& a, Mesh& b) {
+    auto ua = diskify::halfedge_uv(a);
+    auto ub = diskify::halfedge_uv(b);
+    int n = 0;
+    for (auto h : a.halfedges())
+      if (!a.is_boundary(h) && !(ua[h][0] == ub[h][0] && ua[h][1] == ub[h][1])) ++n;
+    return n;
+  };
+  CHECK(differing(mesh, again) == 0);
   // A gain no split can reach: every trial refused, and the mesh ends as pack() leaves it.
   diskify::PackSplitOptions never = options;
   never.min_gain = 100.0;
@@ -435,15 +439,9 @@ TEST_CASE("pack_with_splits: a long strip is cut across until the packing fills 
   diskify::pack(plain, pack);
   CHECK(r3.kept == 0);
   CHECK(r3.trials == 1);  // one chart: refused once, nothing left to try
-  auto uv_refused = diskify::halfedge_uv(refused);
-  auto uv_plain = diskify::halfedge_uv(plain);
   auto region_refused = diskify::face_region(refused);
   for (auto f : refused.faces()) CHECK(region_refused[f] == 0);
-  for (auto h : refused.halfedges()) {
-    if (refused.is_boundary(h)) continue;
-    CHECK(uv_refused[h][0] == uv_plain[h][0]);
-    CHECK(uv_refused[h][1] == uv_plain[h][1]);
-  }
+  CHECK(differing(refused, plain) == 0);
   // Target 0: no trial. Bad values are refused.
   diskify::PackSplitOptions off = options;
   off.target = 0.0;
