@@ -47,7 +47,7 @@ def rows(outdir):
 
 def comparable(outdir):
     """Every file of a batch as it should be equal between batches: bytes, except the reports
-    (without seconds, with OUTDIR removed from the paths) and batch.jsonl (rows without seconds,
+    (without seconds and huge_pages, with OUTDIR removed from the paths) and batch.jsonl (rows without seconds,
     in name order, with the keys diskify-batch writes)."""
     files = {}
     for p in sorted(outdir.iterdir()):
@@ -57,6 +57,7 @@ def comparable(outdir):
         elif p.suffix == ".json":
             report = json.loads(p.read_text().replace(str(outdir), "OUTDIR"))
             report.pop("seconds")
+            report.pop("huge_pages")  # the tools' processes use huge pages, the module's may not
             files[p.name] = report
         else:
             files[p.name] = p.read_bytes()

@@ -198,7 +198,7 @@ def test_report_has_the_tools_keys(tmp_path, tools_dir):
         written = run_quiet(tool, *diskify.read(SPOT), output=tmp_path / "m.obj", metrics=True)
         assert list(written.report["seconds"]) == list(cli["seconds"])
         for key in cli:
-            if key not in ("seconds", "input", "outputs"):
+            if key not in ("seconds", "input", "outputs", "huge_pages"):
                 assert r.report[key] == cli[key], key
 
 
@@ -227,8 +227,12 @@ SAME_AS_CLI = ["spot.obj", "fertility.off", "beast_quads.obj", "moebius.obj",
 
 
 def without_seconds(path):
+    """The report without what describes the process rather than the result: its seconds, and
+    whether its malloc used huge pages (the tools re-execute themselves with them, the module
+    runs in the interpreter's process)."""
     report = json.loads(path.read_text())
     report.pop("seconds")
+    report.pop("huge_pages")
     return report
 
 
