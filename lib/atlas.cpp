@@ -222,6 +222,8 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
   {
     stage("pack");
     StageTimer timer(result.seconds, "pack");
+    // Before the try: a bad option is the caller's error, not a reason to fall back to the grid.
+    check_pack_split_options(options.pack_split);
     try {
       if (options.pipeline == Pipeline::segment && options.pack_split.target > 0.0) {
         result.packing = pack_with_splits(mesh, options.parameterize, split_options(options),

@@ -788,15 +788,19 @@ ChartAxis chart_axis(const Mesh& mesh, const OpenMesh::HProp<Vec2>& uv, const in
 
 }  // namespace
 
-PackResult pack_with_splits(Mesh& mesh, const ParameterizeOptions& param,
-                            const SplitChartsOptions& split, const PackOptions& pack_options,
-                            const PackSplitOptions& options, PackSplitResult& result) {
+void check_pack_split_options(const PackSplitOptions& options) {
   if (!(options.target >= 0.0 && options.target <= 1.0))
     throw Error(ErrorCode::invalid_option, "pack split target must be in [0, 1]");
   if (options.max_splits < 0 || options.max_refused < 0 || options.max_faces < 0)
     throw Error(ErrorCode::invalid_option, "pack split counts must be >= 0");
   if (!(options.min_gain >= 0.0))
     throw Error(ErrorCode::invalid_option, "pack split min_gain must be >= 0");
+}
+
+PackResult pack_with_splits(Mesh& mesh, const ParameterizeOptions& param,
+                            const SplitChartsOptions& split, const PackOptions& pack_options,
+                            const PackSplitOptions& options, PackSplitResult& result) {
+  check_pack_split_options(options);
   result = PackSplitResult{};
   PackResult packed = pack(mesh, pack_options);
   result.utilization_before = packed.utilization;

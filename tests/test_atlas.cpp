@@ -81,3 +81,12 @@ TEST_CASE("atlas: pipeline names") {
   checks::expect_error([] { diskify::parse_pipeline("slice"); }, diskify::ErrorCode::invalid_option,
                        "unknown pipeline 'slice'");
 }
+
+TEST_CASE("atlas: a bad pack-split option is an error, not a grid fallback") {
+  AtlasOptions options;
+  options.pack_split.target = 2.0;
+  AtlasResult r;
+  checks::expect_error([&] { diskify::make_atlas(fixtures::icosphere(2), options, r); },
+                       diskify::ErrorCode::invalid_option, "pack split target");
+  CHECK(r.pack_fallback.empty());
+}

@@ -202,6 +202,9 @@ struct PackSplitResult {
   ParameterizeResult parameterization;  ///< totals over the trials' unwraps
 };
 
+/// Throws Error(invalid_option) for options out of range (pack_with_splits checks them too).
+void check_pack_split_options(const PackSplitOptions& options);
+
 /// Packs the charts of face_region(mesh) (ids 0..k-1, each a disk with its map) with `pack`,
 /// then makes the splits above (none for the grid packing, whose cells have no common scale);
 /// returns the final packing (of the UVs the mesh ends with). Region ids stay 0..k'-1 (a kept
