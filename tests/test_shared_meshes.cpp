@@ -294,7 +294,8 @@ TEST_CASE("diskify-segment: huge pages by default, off on request, the same byte
   const std::string on = slurp((dir / "on.json").string()),
                     off = slurp((dir / "off.json").string());
 #if defined(__linux__) && defined(__GLIBC__)
-  CHECK(on.find("\"huge_pages\": true") != std::string::npos);
+  // The tool re-executes /proc/self/exe; where that cannot be (no /proc) it runs as is.
+  if (fs::exists("/proc/self/exe")) CHECK(on.find("\"huge_pages\": true") != std::string::npos);
 #endif
   CHECK(off.find("\"huge_pages\": false") != std::string::npos);
 }
