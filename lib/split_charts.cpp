@@ -73,6 +73,39 @@ bool squeezed(const ChartMeasure& m, const SplitChartsOptions& options) {
          m.squeezed_area > options.squeeze_fraction * m.area3;
 }
 
+/// Whether a new map measured as `m` may stand: finite distortion within the bound, and not
+/// squeezed (merge trials and pack splits keep a trial only then).
+bool within_bound(const ChartMeasure& m, const SplitChartsOptions& options) {
+  const double d = m.distortion();
+  return std::isfinite(d) && d <= options.max_distortion && !squeezed(m, options);
+}
+
+/// The two sides of a two-cell farthest-point Voronoi split of `faces` (first sample
+/// `first_face`, or one drawn from `seed` if -1; faces past the second cell go to side1);
+/// false when a side is empty.
+bool voronoi_halves(FpsVoronoi& voronoi, const std::vector<int>& faces, std::uint64_t seed,
+                    int first_face, std::vector<int>& cell_of, std::vector<int>& side0,
+                    std::vector<int>& side1) {
+  voronoi.partition(faces, 2, seed, cell_of, first_face);
+  side0.clear();
+  side1.clear();
+  for (std::size_t j = 0; j < faces.size(); ++j)
+    (cell_of[j] == 0 ? side0 : side1).push_back(faces[j]);
+  return !side0.empty() && !side1.empty();
+}
+
+/// smooth_seams between the charts `changed` only, its moves written back to face_region.
+SmoothSeamsResult smooth_between(Mesh& mesh, const SmoothSeamsOptions& smooth,
+                                 const std::vector<int>& changed) {
+  auto region = face_region(mesh);
+  std::vector<int> labels(mesh.n_faces());
+  for (auto f : mesh.faces()) labels[std::size_t(f.idx())] = region[f];
+  const SmoothSeamsResult sm = smooth_seams(mesh, labels, smooth, &changed);
+  if (sm.replacements > 0)
+    for (auto f : mesh.faces()) region[f] = labels[std::size_t(f.idx())];
+  return sm;
+}
+
 /// The 3D length of the edges between the face sets a and b (b's faces are marked in `mark`,
 /// a scratch array over the mesh's faces, and set back to `unmarked`).
 double seam_between(const Mesh& mesh, const std::vector<int>& a, const std::vector<int>& b,
@@ -311,8 +344,7 @@ std::size_t merge_small_charts(Mesh& mesh, const ParameterizeOptions& param,
       accumulate(total, parameterize_regions(mesh, trial, one));
       const ChartMeasure m =
           measure_chart(mesh, uv, joined.data(), static_cast<int>(joined.size()), options, terms);
-      if (m.distortion() <= options.max_distortion && !squeezed(m, options) &&
-          find_chart_overlaps(mesh, &one).empty()) {
+      if (within_bound(m, options) && find_chart_overlaps(mesh, &one).empty()) {
         members[n] = std::move(joined);
         distortion[n] = m.distortion();
         area[n] = m.area3;
@@ -508,12 +540,7 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
         return !s0.empty() && !s1.empty();
       };
       auto sides_from_voronoi = [&](std::uint64_t seed, int first) {
-        voronoi->partition(faces, 2, seed, cell_of, first);
-        side0.clear();
-        side1.clear();
-        for (std::size_t j = 0; j < faces.size(); ++j)
-          (cell_of[j] == 0 ? side0 : side1).push_back(faces[j]);
-        return !side0.empty() && !side1.empty();
+        return voronoi_halves(*voronoi, faces, seed, first, cell_of, side0, side1);
       };
       bool found = false, have_first = false;
       for (int f : faces) labels[f] = r;
@@ -643,13 +670,9 @@ SplitChartsResult split_charts(Mesh& mesh, const ParameterizeOptions& param,
     if (splits == 0) break;
     ++result.rounds;
     if (options.smooth_seams) {
-      std::vector<int> labels_now(mesh.n_faces());
-      for (auto f : mesh.faces()) labels_now[std::size_t(f.idx())] = region[f];
-      const SmoothSeamsResult sm = smooth_seams(mesh, labels_now, options.smooth, &changed);
+      const SmoothSeamsResult sm = smooth_between(mesh, options.smooth, changed);
       result.smoothed_segments += sm.straightened;
       result.smoothed_length += sm.length_before - sm.length_after;
-      if (sm.replacements > 0)
-        for (auto f : mesh.faces()) region[f] = labels_now[std::size_t(f.idx())];
     }
     groups = detail::group_faces_by_region(mesh, region);
     distortion.resize(static_cast<std::size_t>(k), 0.0);
@@ -846,13 +869,9 @@ PackResult pack_with_splits(Mesh& mesh, const ParameterizeOptions& param,
       refused[chart] = 1;
       ++refusals;
     };
-    voronoi->partition(faces, 2, split.seed ^ (0x94D049BB133111EBull * result.trials), cell_of,
-                       axis.end_face);
-    side0.clear();
-    side1.clear();
-    for (std::size_t j = 0; j < faces.size(); ++j)
-      (cell_of[j] == 0 ? side0 : side1).push_back(faces[j]);
-    if (side0.empty() || side1.empty() || !topology.is_disk(side0) || !topology.is_disk(side1)) {
+    if (!voronoi_halves(*voronoi, faces, split.seed ^ (0x94D049BB133111EBull * result.trials),
+                        axis.end_face, cell_of, side0, side1) ||
+        !topology.is_disk(side0) || !topology.is_disk(side1)) {
       refuse();
       continue;
     }
@@ -861,12 +880,7 @@ PackResult pack_with_splits(Mesh& mesh, const ParameterizeOptions& param,
     const PackResult before = packed;
     for (int f : side1) region[FaceHandle(f)] = k;
     const std::vector<int> changed = {chart, k};
-    if (split.smooth_seams) {
-      std::vector<int> labels(mesh.n_faces());
-      for (auto f : mesh.faces()) labels[std::size_t(f.idx())] = region[f];
-      if (smooth_seams(mesh, labels, split.smooth, &changed).replacements > 0)
-        for (int f : faces) region[FaceHandle(f)] = labels[std::size_t(f)];
-    }
+    if (split.smooth_seams) smooth_between(mesh, split.smooth, changed);
     accumulate(result.parameterization, parameterize_regions(mesh, param, changed));
     bool ok = true;
     for (int r : changed) {
@@ -880,8 +894,7 @@ PackResult pack_with_splits(Mesh& mesh, const ParameterizeOptions& param,
       }
       const ChartMeasure m =
           measure_chart(mesh, uv, side.data(), static_cast<int>(side.size()), split, terms);
-      ok = ok && !(m.distortion() > split.max_distortion) && std::isfinite(m.distortion()) &&
-           !squeezed(m, split);
+      ok = ok && within_bound(m, split);
     }
     ok = ok && find_chart_overlaps(mesh, &changed).empty();
     if (ok) {
