@@ -136,10 +136,10 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
     for (const auto& s : result.cut.seconds) result.seconds.push_back(s);
   }
   if (!options.unwrap) return;
+  const SplitChartsOptions split = split_options(options);  // the splits and the pack splits
   {
     stage("parameterize");
     StageTimer timer(result.seconds, "parameterize");
-    const SplitChartsOptions split = split_options(options);
     // The segment pipeline splits charts after this unwrap: those it will split for their
     // distortion need not be optimized to the end.
     result.parameterization =
@@ -226,8 +226,8 @@ void make_atlas(const Soup& soup, const AtlasOptions& options, AtlasResult& resu
     check_pack_split_options(options.pack_split);
     try {
       if (options.pipeline == Pipeline::segment && options.pack_split.target > 0.0) {
-        result.packing = pack_with_splits(mesh, options.parameterize, split_options(options),
-                                          options.pack, options.pack_split, result.pack_split);
+        result.packing = pack_with_splits(mesh, options.parameterize, split, options.pack,
+                                          options.pack_split, result.pack_split);
         if (result.pack_split.kept > 0) {
           result.parameterization.charts += result.pack_split.kept;
           result.segmentation.regions = result.parameterization.charts;

@@ -466,6 +466,11 @@ nlohmann::json cut_report(Run& run, const CommonArgs& a, const CutArgs& cut_args
   return j;
 }
 
+namespace {
+/// The glibc tunable that makes malloc ask for transparent huge pages.
+constexpr const char* kHugePagesTunable = "glibc.malloc.hugetlb=1";
+}  // namespace
+
 void use_huge_pages(char** argv) {
 #if defined(__linux__) && defined(__GLIBC__)
   const char* wanted = std::getenv("DISKIFY_HUGE_PAGES");
@@ -473,7 +478,7 @@ void use_huge_pages(char** argv) {
   if (std::getenv("GLIBC_TUNABLES")) return;
   const char* preload = std::getenv("LD_PRELOAD");
   if (preload && (std::strstr(preload, "valgrind") || std::strstr(preload, "vgpreload"))) return;
-  if (::setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1) != 0) return;
+  if (::setenv("GLIBC_TUNABLES", kHugePagesTunable, 1) != 0) return;
   ::execv("/proc/self/exe", argv);
   ::unsetenv("GLIBC_TUNABLES");  // not re-executed: run as is
 #else
@@ -483,7 +488,7 @@ void use_huge_pages(char** argv) {
 
 bool huge_pages_enabled() {
   const char* tunables = std::getenv("GLIBC_TUNABLES");
-  return tunables && std::strstr(tunables, "glibc.malloc.hugetlb=1") != nullptr;
+  return tunables && std::strstr(tunables, kHugePagesTunable) != nullptr;
 }
 
 void add_common_report(nlohmann::json& report, Run& run, const CommonArgs& a,
