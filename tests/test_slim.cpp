@@ -389,22 +389,17 @@ TEST_CASE("pack_with_splits: a long strip is cut across until the packing fills 
   CHECK(packed.utilization > 4.0 * r.utilization_before);
   // Every chart a disk, across the strip (none as long as it), within the bound, in the
   // square, no overlap, no flip.
+  REQUIRE(checks::check_disk_partition(mesh, checks::labels(mesh)) ==
+          static_cast<int>(packed.charts));
   auto region = diskify::face_region(mesh);
-  std::vector<std::vector<int>> charts(packed.charts);
   std::vector<double> lo(packed.charts, 1e9), hi(packed.charts, -1e9);
-  for (auto f : mesh.faces()) {
-    const auto c = static_cast<std::size_t>(region[f]);
-    REQUIRE(c < charts.size());
-    charts[c].push_back(f.idx());
+  for (auto f : mesh.faces())
     for (auto v : mesh.fv_range(f)) {
+      const auto c = static_cast<std::size_t>(region[f]);
       lo[c] = std::min(lo[c], mesh.point(v)[0]);
       hi[c] = std::max(hi[c], mesh.point(v)[0]);
     }
-  }
-  for (std::size_t c = 0; c < charts.size(); ++c) {
-    CHECK(checks::is_disk(mesh, charts[c]));
-    CHECK(hi[c] - lo[c] < 16.0);
-  }
+  for (std::size_t c = 0; c < lo.size(); ++c) CHECK(hi[c] - lo[c] < 16.0);
   for (double d : diskify::chart_distortions(mesh)) CHECK(d <= 0.35);
   CHECK(diskify::find_chart_overlaps(mesh).empty());
   CHECK(flips(mesh) == 0);
