@@ -169,6 +169,63 @@ TEST_CASE("amg: BiCGSTAB preconditioned on the symmetric part solves a nonsymmet
   CHECK(relative_error(x, reference) < 1e-6);
 }
 
+TEST_CASE(
+    "amg: threads give the same bits, and the hybrid smoother converges like the serial one") {
+  // 260 x 260 = 67,600 unknowns: two blocks of the smoother, so its hybrid sweep (Gauss-Seidel
+  // in each block, l1-Jacobi between them) and every pass on the threads are exercised.
+  const int m = 260;
+  const Matrix full = grid_matrix(m, 1000.0, 0.0);
+  const Matrix lower = full.triangularView<Eigen::Lower>();
+  const Matrix skewed = grid_matrix(m, 10.0, 0.8);
+  const Matrix skewed_t = skewed.transpose();
+  Matrix sym = 0.5 * (skewed + skewed_t);
+  for (int i = 0; i < sym.rows(); ++i) {
+    double off = 0.0;
+    for (Matrix::InnerIterator e(sym, i); e; ++e)
+      if (e.row() != i) off += std::abs(e.value());
+    sym.coeffRef(i, i) = std::max(sym.coeff(i, i), off + 1e-3);
+  }
+  const Matrix sym_lower = sym.triangularView<Eigen::Lower>();
+  const AmgSolver::Block b = right_hand_sides(m * m);
+  Eigen::SimplicialLDLT<Matrix> ldlt(full);
+  const Eigen::MatrixXd reference = ldlt.solve(Eigen::MatrixXd(b));
+  AmgSolver::Block x1, n1;
+  int it1 = 0, nit1 = 0;
+  for (int threads : {1, 2, 8}) {
+    CAPTURE(threads);
+    AmgSolver amg;
+    amg.set_threads(threads);
+    REQUIRE(amg.setup(lower));
+    AmgSolver::Block x;
+    const int it = amg.solve(b, x, 1e-10, 200);
+    CHECK(it <= 40);
+    CHECK(relative_error(x, reference) < 1e-7);
+    REQUIRE(amg.update(lower));  // the same values again: the same solve
+    AmgSolver::Block y;
+    CHECK(amg.solve(b, y, 1e-10, 200) == it);
+    CHECK((x.array() == y.array()).all());
+    AmgSolver nonsym;
+    nonsym.set_threads(threads);
+    REQUIRE(nonsym.setup(sym_lower));
+    AmgSolver::Block z;
+    const int nit = nonsym.solve_nonsymmetric(skewed_t, b, z, 1e-10, 300);
+    CHECK(nit <= 100);
+    CHECK((Eigen::MatrixXd(skewed * Eigen::MatrixXd(z)) - Eigen::MatrixXd(b)).norm() <
+          1e-8 * Eigen::MatrixXd(b).norm());
+    if (threads == 1) {
+      x1 = x;
+      it1 = it;
+      n1 = z;
+      nit1 = nit;
+    } else {
+      CHECK(it == it1);
+      CHECK(nit == nit1);
+      CHECK((x.array() == x1.array()).all());
+      CHECK((z.array() == n1.array()).all());
+    }
+  }
+}
+
 TEST_CASE("sparse LU: released, it factors and solves again to the same values") {
   // release() frees the factors between a chart's start and its optimization; the next chart's
   // compute() must not depend on anything it freed.

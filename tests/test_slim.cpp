@@ -722,3 +722,40 @@ TEST_CASE("threads: the atlas is the same, bit for bit, for 1, 2 and 8 threads")
         if (pipeline == diskify::Pipeline::segment) CHECK(one.parameterization.charts > 2);
       }
 }
+
+TEST_CASE("threads: a chart unwrapped alone, its solver on the threads, is the same bit for bit") {
+  // One bumpy 130 x 130 disk (17,161 vertices, 33,800 triangles): a chart with most of the faces
+  // runs alone, its multigrid passes on every thread (the hybrid smoother, on larger systems, is
+  // tested in test_amg.cpp). The mean-value start and slim both take the multigrid path
+  // (slim_amg_min_vertices lowered), and the bits must not depend on the threads.
+  const int n = 130;
+  const diskify::Soup soup = fixtures::grid(n, n, false, false, [&](int i, int j) {
+    const double x = 4.0 * i / n, y = 4.0 * j / n;
+    return Vec3(x, y, 0.6 * std::sin(2.0 * x) * std::cos(1.5 * y));
+  });
+  ParameterizeOptions options = slim();
+  options.slim_amg_min_vertices = 1000;
+  Mesh one = diskify::repair(soup).mesh;
+  options.threads = 1;
+  const diskify::ParameterizeResult r1 = diskify::parameterize(one, options);
+  REQUIRE(r1.slim_amg_charts == 1);
+  CHECK(r1.slim_amg_fallbacks == 0);
+  CHECK(r1.slim_cg_iterations > 0);
+  CHECK(r1.flipped_triangles == 0);
+  CHECK(r1.slim_energy_end < r1.slim_energy_start);
+  const auto u1 = diskify::halfedge_uv(one);
+  for (int threads : {2, 8}) {
+    CAPTURE(threads);
+    Mesh more = diskify::repair(soup).mesh;
+    options.threads = threads;
+    const diskify::ParameterizeResult r = diskify::parameterize(more, options);
+    CHECK(r.slim_iterations == r1.slim_iterations);
+    CHECK(r.slim_cg_iterations == r1.slim_cg_iterations);
+    CHECK(r.slim_energy_end == r1.slim_energy_end);
+    const auto u = diskify::halfedge_uv(more);
+    std::size_t differ = 0;
+    for (auto h : one.halfedges())
+      if (!one.is_boundary(h)) differ += u1[h] == u[h] ? 0 : 1;
+    CHECK(differ == 0);
+  }
+}

@@ -7,6 +7,10 @@
 #include <algorithm>
 #include <cmath>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace diskify::param {
 namespace {
 
@@ -29,6 +33,35 @@ constexpr int kCoarsestAccepted = 2000;
 constexpr Eigen::Index kPlainAggregationMin = 65536;
 /// Power iterations that estimate the spectral radius of D^-1 A for the prolongator's smoothing.
 constexpr int kPowerIterations = 12;
+/// Passes over at least this many rows or columns run on the solver's threads (set_threads).
+constexpr int kParallelFrom = 8192;
+/// The smoother relaxes blocks of consecutive unknowns at once (hybrid Gauss-Seidel: Gauss-Seidel
+/// inside a block, l1-Jacobi between blocks), as many as a power of two lets each keep at least
+/// this many unknowns. The blocks depend on the level's size only, not on the threads, so
+/// neither do the bits; a level of less than two such blocks is plain Gauss-Seidel. (Each border
+/// weakens the smoother: blocks of 16,384 cost kitten's 53k-unknown disk 6% more iterations.)
+constexpr int kSmootherBlockMin = 32768;
+
+/// The smoother's block size on a level of n unknowns (n: one block).
+int smoother_block(int n) {
+  int blocks = 1;
+  while (n / (2 * blocks) >= kSmootherBlockMin) blocks *= 2;
+  return (n + blocks - 1) / blocks;
+}
+
+/// The calling thread's index in its OpenMP team (0 outside one).
+int thread_index() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
+/// Threads for a pass over `size` rows: `threads` if the pass is long enough, else 1.
+int pass_threads(int threads, Eigen::Index size) {
+  return size >= kParallelFrom ? threads : 1;
+}
 
 /// Aggregates of the strongly connected unknowns of a (full symmetric), Vanek et al.'s three
 /// passes: whole strong neighbourhoods first, then each left-over unknown joins the aggregate it
@@ -113,16 +146,24 @@ double spectral_radius(const Matrix& a, const Eigen::VectorXd& inverse_diagonal)
 
 using Block = AmgSolver::Block;
 
+/// What gather() does with the sum of each output row.
+enum class Gather { set, add, residual };
+
 /// out.row(i) = sum over column i of m of m(j, i) in.row(j): m x for a symmetric m, m^T x for
-/// any m (column-major storage, so each output row is one gather).
-void gather(const Matrix& m, const Block& in, Block& out) {
+/// any m (column-major storage, so each output row is one gather, on any thread). Gather::add
+/// adds the sum to out.row(i); Gather::residual writes b.row(i) minus it.
+template <Gather mode = Gather::set>
+void gather(const Matrix& m, const Block& in, Block& out, int threads, const Block* b = nullptr) {
   const int cols = static_cast<int>(m.cols());
   const int* outer = m.outerIndexPtr();
   const int* inner = m.innerIndexPtr();
   const double* value = m.valuePtr();
   const double* x = in.data();
-  out.resize(cols, 2);
+  if (mode != Gather::add) out.resize(cols, 2);
   double* y = out.data();
+  const double* rhs = mode == Gather::residual ? b->data() : nullptr;
+  const int t = pass_threads(threads, cols);
+#pragma omp parallel for num_threads(t) schedule(static) if (t > 1)
   for (int i = 0; i < cols; ++i) {
     double s0 = 0.0, s1 = 0.0;
     for (int k = outer[i]; k < outer[i + 1]; ++k) {
@@ -131,57 +172,190 @@ void gather(const Matrix& m, const Block& in, Block& out) {
       s0 += v * x[2 * j];
       s1 += v * x[2 * j + 1];
     }
-    y[2 * i] = s0;
-    y[2 * i + 1] = s1;
+    if (mode == Gather::set) {
+      y[2 * i] = s0;
+      y[2 * i + 1] = s1;
+    } else if (mode == Gather::add) {
+      y[2 * i] += s0;
+      y[2 * i + 1] += s1;
+    } else {
+      y[2 * i] = rhs[2 * i] - s0;
+      y[2 * i + 1] = rhs[2 * i + 1] - s1;
+    }
   }
 }
 
+/// Rows per block of the vector passes: their sums are summed per block, then the blocks in
+/// order, so the bits do not depend on the threads.
+constexpr Eigen::Index kVectorBlock = 4096;
+
+/// body(begin, end) over [0, n) in blocks of kVectorBlock rows, the blocks on the threads.
+template <class Body>
+void for_rows(Eigen::Index n, int threads, const Body& body) {
+  const Eigen::Index blocks = (n + kVectorBlock - 1) / kVectorBlock;
+  const int t = pass_threads(threads, n);
+#pragma omp parallel for num_threads(t) schedule(static) if (t > 1)
+  for (Eigen::Index k = 0; k < blocks; ++k)
+    body(k * kVectorBlock, std::min(n, (k + 1) * kVectorBlock));
+}
+
+/// Column-wise dot products of two blocks of rows (see kVectorBlock).
+Eigen::RowVector2d dot(const Block& a, const Block& b, int threads, std::vector<double>& partial) {
+  const Eigen::Index n = a.rows();
+  const Eigen::Index blocks = (n + kVectorBlock - 1) / kVectorBlock;
+  partial.resize(static_cast<std::size_t>(2 * blocks));
+  const double *x = a.data(), *y = b.data();
+  for_rows(n, threads, [&](Eigen::Index begin, Eigen::Index end) {
+    double s0 = 0.0, s1 = 0.0;
+    for (Eigen::Index i = begin; i < end; ++i) {
+      s0 += x[2 * i] * y[2 * i];
+      s1 += x[2 * i + 1] * y[2 * i + 1];
+    }
+    const std::size_t k = static_cast<std::size_t>(begin / kVectorBlock);
+    partial[2 * k] = s0;
+    partial[2 * k + 1] = s1;
+  });
+  Eigen::RowVector2d sum(0.0, 0.0);
+  for (Eigen::Index k = 0; k < blocks; ++k) {
+    sum[0] += partial[2 * k];
+    sum[1] += partial[2 * k + 1];
+  }
+  return sum;
+}
+
+/// out = a + c * b per column, for the columns `on` (the others keep their values).
+void add_scaled(const Block& a, const Eigen::RowVector2d& c, const Block& b, Block& out,
+                const bool on[2], int threads) {
+  const double *x = a.data(), *y = b.data();
+  double* z = out.data();
+  for_rows(a.rows(), threads, [&](Eigen::Index begin, Eigen::Index end) {
+    for (Eigen::Index i = begin; i < end; ++i)
+      for (int k = 0; k < 2; ++k)
+        if (on[k]) z[2 * i + k] = x[2 * i + k] + c[k] * y[2 * i + k];
+  });
+}
+
+/// out = a, by blocks of rows on the threads.
+void copy(const Block& a, Block& out, int threads) {
+  out.resize(a.rows(), 2);
+  const double* x = a.data();
+  double* z = out.data();
+  for_rows(a.rows(), threads, [&](Eigen::Index begin, Eigen::Index end) {
+    std::copy(x + 2 * begin, x + 2 * end, z + 2 * begin);
+  });
+}
+
 /// Gauss-Seidel sweep on a x = b, both columns (a full symmetric, so column i is row i), in the
-/// residual form x_i += (b_i - (a x)_i) / a_ii: the row's sum includes the diagonal, so the loop
-/// has no branch.
-void gauss_seidel(const Matrix& a, const Eigen::VectorXd& inverse_diagonal, const Block& b,
-                  Block& x, bool forward) {
+/// residual form x_i += (b_i - (a x)_i) / a_ii: the row's sum includes the diagonal. Hybrid on a
+/// level of several blocks (smoother_block): each block is swept on its own (on any thread),
+/// reading the unknowns of other blocks as they were before the sweep (`before`), and dividing by
+/// the l1 diagonal (l1_diagonal()): plain hybrid Gauss-Seidel, Jacobi between the blocks, diverges
+/// where a strong connection crosses a block border (slim's proxy at a squeezed start: CG took 558
+/// iterations instead of 46). The backward sweep is the forward one's adjoint, so the cycle
+/// stays symmetric.
+void gauss_seidel(const Matrix& a, const Eigen::VectorXd& inverse_diagonal,
+                  const Eigen::VectorXd& inverse_l1_diagonal, const Block& b, Block& x,
+                  bool forward, Block& before, int threads) {
   const int n = static_cast<int>(a.rows());
   const int* outer = a.outerIndexPtr();
   const int* inner = a.innerIndexPtr();
   const double* value = a.valuePtr();
   const double* rhs = b.data();
   double* y = x.data();
-  auto relax = [&](int i) {
-    double s0 = rhs[2 * i], s1 = rhs[2 * i + 1];
-    for (int k = outer[i]; k < outer[i + 1]; ++k) {
-      const int j = inner[k];
-      s0 -= value[k] * y[2 * j];
-      s1 -= value[k] * y[2 * j + 1];
-    }
-    y[2 * i] += s0 * inverse_diagonal[i];
-    y[2 * i + 1] += s1 * inverse_diagonal[i];
-  };
-  if (forward)
-    for (int i = 0; i < n; ++i) relax(i);
-  else
-    for (int i = n - 1; i >= 0; --i) relax(i);
+  const int size = smoother_block(n);
+  if (size >= n) {
+    auto relax = [&](int i) {
+      double s0 = rhs[2 * i], s1 = rhs[2 * i + 1];
+      for (int k = outer[i]; k < outer[i + 1]; ++k) {
+        const int j = inner[k];
+        s0 -= value[k] * y[2 * j];
+        s1 -= value[k] * y[2 * j + 1];
+      }
+      y[2 * i] += s0 * inverse_diagonal[i];
+      y[2 * i + 1] += s1 * inverse_diagonal[i];
+    };
+    if (forward)
+      for (int i = 0; i < n; ++i) relax(i);
+    else
+      for (int i = n - 1; i >= 0; --i) relax(i);
+    return;
+  }
+  copy(x, before, threads);
+  const double* old = before.data();
+  const int blocks = (n + size - 1) / size;
+#pragma omp parallel for num_threads(threads) schedule(static, 1) if (threads > 1)
+  for (int block = 0; block < blocks; ++block) {
+    const int lo = block * size, hi = std::min(n, lo + size);
+    auto relax = [&](int i) {
+      double s0 = rhs[2 * i], s1 = rhs[2 * i + 1];
+      for (int k = outer[i]; k < outer[i + 1]; ++k) {
+        const int j = inner[k];
+        const double* from = j >= lo && j < hi ? y : old;
+        s0 -= value[k] * from[2 * j];
+        s1 -= value[k] * from[2 * j + 1];
+      }
+      y[2 * i] += s0 * inverse_l1_diagonal[i];
+      y[2 * i + 1] += s1 * inverse_l1_diagonal[i];
+    };
+    if (forward)
+      for (int i = lo; i < hi; ++i) relax(i);
+    else
+      for (int i = hi - 1; i >= lo; --i) relax(i);
+  }
+}
+
+/// The inverse of the l1 diagonal of hybrid Gauss-Seidel (Baker, Falgout, Kolev and Yang 2011,
+/// "Multigrid smoothers for ultraparallel computing"): a_ii plus the |a_ij| of the row's
+/// entries in other blocks; it makes the hybrid sweep convergent for any SPD matrix. Empty for
+/// a level of one block.
+Eigen::VectorXd inverse_l1_diagonal(const Matrix& a, const Eigen::VectorXd& diagonal, int threads) {
+  const int n = static_cast<int>(a.rows());
+  const int size = smoother_block(n);
+  if (size >= n) return Eigen::VectorXd();
+  Eigen::VectorXd d(n);
+  const int* outer = a.outerIndexPtr();
+  const int* inner = a.innerIndexPtr();
+  const double* value = a.valuePtr();
+  const int t = pass_threads(threads, n);
+#pragma omp parallel for num_threads(t) schedule(static) if (t > 1)
+  for (int i = 0; i < n; ++i) {
+    const int lo = i / size * size, hi = lo + size;
+    double sum = diagonal[i];
+    for (int k = outer[i]; k < outer[i + 1]; ++k)
+      if (inner[k] < lo || inner[k] >= hi) sum += std::abs(value[k]);
+    d[i] = 1.0 / sum;
+  }
+  return d;
 }
 
 /// c = a b numerically, c's pattern already that of the product (set by multiply() from the
-/// same patterns): one dense accumulator column at a time, cleared through c's own pattern, so
-/// nothing is allocated or sorted.
-void multiply_into(const Matrix& a, const Matrix& b, Matrix& c, std::vector<double>& acc) {
-  acc.assign(static_cast<std::size_t>(a.rows()), 0.0);
+/// same patterns): one dense accumulator column at a time (one accumulator per thread; each
+/// column on any thread), cleared through c's own pattern, so nothing is allocated or sorted.
+void multiply_into(const Matrix& a, const Matrix& b, Matrix& c,
+                   std::vector<std::vector<double>>& accumulators, int threads) {
+  const int t = pass_threads(threads, b.cols());
+  if (accumulators.size() < static_cast<std::size_t>(t)) accumulators.resize(t);
+  for (int k = 0; k < t; ++k) accumulators[k].assign(static_cast<std::size_t>(a.rows()), 0.0);
   const int *a_outer = a.outerIndexPtr(), *a_inner = a.innerIndexPtr();
   const int *b_outer = b.outerIndexPtr(), *b_inner = b.innerIndexPtr();
   const int *c_outer = c.outerIndexPtr(), *c_inner = c.innerIndexPtr();
   const double *a_value = a.valuePtr(), *b_value = b.valuePtr();
   double* c_value = c.valuePtr();
-  for (int j = 0; j < static_cast<int>(b.cols()); ++j) {
-    for (int k = b_outer[j]; k < b_outer[j + 1]; ++k) {
-      const double bv = b_value[k];
-      const int col = b_inner[k];
-      for (int m = a_outer[col]; m < a_outer[col + 1]; ++m) acc[a_inner[m]] += a_value[m] * bv;
-    }
-    for (int e = c_outer[j]; e < c_outer[j + 1]; ++e) {
-      c_value[e] = acc[c_inner[e]];
-      acc[c_inner[e]] = 0.0;
+  const int cols = static_cast<int>(b.cols());
+#pragma omp parallel num_threads(t) if (t > 1)
+  {
+    double* acc = accumulators[static_cast<std::size_t>(t > 1 ? thread_index() : 0)].data();
+#pragma omp for schedule(static)
+    for (int j = 0; j < cols; ++j) {
+      for (int k = b_outer[j]; k < b_outer[j + 1]; ++k) {
+        const double bv = b_value[k];
+        const int col = b_inner[k];
+        for (int m = a_outer[col]; m < a_outer[col + 1]; ++m) acc[a_inner[m]] += a_value[m] * bv;
+      }
+      for (int e = c_outer[j]; e < c_outer[j + 1]; ++e) {
+        c_value[e] = acc[c_inner[e]];
+        acc[c_inner[e]] = 0.0;
+      }
     }
   }
 }
@@ -189,8 +363,9 @@ void multiply_into(const Matrix& a, const Matrix& b, Matrix& c, std::vector<doub
 /// c = a b: the pattern by one pass with a marker per row (each column's rows sorted), then the
 /// values by multiply_into. Replaces Eigen's conservative product, which sorts through a
 /// temporary and copies it into c.
-void multiply(const Matrix& a, const Matrix& b, Matrix& c, std::vector<double>& acc,
-              std::vector<int>& marker, std::vector<int>& rows) {
+void multiply(const Matrix& a, const Matrix& b, Matrix& c,
+              std::vector<std::vector<double>>& accumulators, std::vector<int>& marker,
+              std::vector<int>& rows, int threads) {
   const int m = static_cast<int>(a.rows()), cols = static_cast<int>(b.cols());
   const int *a_outer = a.outerIndexPtr(), *a_inner = a.innerIndexPtr();
   const int *b_outer = b.outerIndexPtr(), *b_inner = b.innerIndexPtr();
@@ -216,7 +391,7 @@ void multiply(const Matrix& a, const Matrix& b, Matrix& c, std::vector<double>& 
   c.resizeNonZeros(static_cast<Eigen::Index>(rows.size()));
   std::copy(outer.begin(), outer.end(), c.outerIndexPtr());
   std::copy(rows.begin(), rows.end(), c.innerIndexPtr());
-  multiply_into(a, b, c, acc);
+  multiply_into(a, b, c, accumulators, threads);
 }
 
 }  // namespace
@@ -274,7 +449,7 @@ bool AmgSolver::setup(const Matrix& lower) {
     const double omega = 4.0 / (3.0 * spectral_radius(fine.a, fine.inverse_diagonal));
     // A P0 holds P0's pattern (a_ii is in it), so P is A P0's pattern with new values (built
     // in place: Eigen's sparse difference would insert entry by entry).
-    multiply(fine.a, p0, fine.p, accumulator_, marker_, rows_);
+    multiply(fine.a, p0, fine.p, accumulators_, marker_, rows_, threads_);
     for (int c = 0; c < nc; ++c)
       for (Matrix::InnerIterator e(fine.p, c); e; ++e)
         e.valueRef() =
@@ -285,8 +460,8 @@ bool AmgSolver::setup(const Matrix& lower) {
     fine.r.makeCompressed();
     Level coarse;
     ap_.emplace_back();
-    multiply(fine.a, fine.p, ap_.back(), accumulator_, marker_, rows_);
-    multiply(fine.r, ap_.back(), coarse.a, accumulator_, marker_, rows_);
+    multiply(fine.a, fine.p, ap_.back(), accumulators_, marker_, rows_, threads_);
+    multiply(fine.r, ap_.back(), coarse.a, accumulators_, marker_, rows_, threads_);
     levels_.push_back(std::move(coarse));
   }
   return finish_hierarchy();
@@ -296,8 +471,8 @@ bool AmgSolver::update(const Matrix& lower) {
   if (levels_.empty()) return setup(lower);
   copy_lower(lower);
   for (std::size_t l = 0; l + 1 < levels_.size(); ++l) {
-    multiply_into(levels_[l].a, levels_[l].p, ap_[l], accumulator_);
-    multiply_into(levels_[l].r, ap_[l], levels_[l + 1].a, accumulator_);
+    multiply_into(levels_[l].a, levels_[l].p, ap_[l], accumulators_, threads_);
+    multiply_into(levels_[l].r, ap_[l], levels_[l + 1].a, accumulators_, threads_);
   }
   return finish_hierarchy();
 }
@@ -307,86 +482,121 @@ bool AmgSolver::coarse_enough() const {
 }
 
 bool AmgSolver::finish_hierarchy() {
-  for (Level& lv : levels_) {
-    lv.inverse_diagonal = diagonal_of(lv.a).cwiseInverse();
-    lv.x.resize(lv.a.rows(), 2);
-    lv.b.resize(lv.a.rows(), 2);
+  for (std::size_t l = 0; l < levels_.size(); ++l) {
+    Level& lv = levels_[l];
+    const Eigen::VectorXd diagonal = diagonal_of(lv.a);
+    lv.inverse_diagonal = diagonal.cwiseInverse();
+    lv.inverse_l1_diagonal = inverse_l1_diagonal(lv.a, diagonal, threads_);
+    if (l > 0) {  // the finest level's b and x are the caller's
+      lv.x.resize(lv.a.rows(), 2);
+      lv.b.resize(lv.a.rows(), 2);
+    }
     lv.residual.resize(lv.a.rows(), 2);
   }
   coarsest_.compute(levels_.back().a);
   return coarsest_.info() == Eigen::Success;
 }
 
-void AmgSolver::cycle(int l) {
+void AmgSolver::cycle(int l, const Block& b, Block& x) {
   Level& lv = levels_[l];
   if (l + 1 == static_cast<int>(levels_.size())) {
-    lv.x.resize(lv.b.rows(), 2);
-    for (int k = 0; k < 2; ++k) lv.x.col(k) = coarsest_.solve(lv.b.col(k));
+    x.resize(b.rows(), 2);
+    for (int k = 0; k < 2; ++k) x.col(k) = coarsest_.solve(b.col(k));
     return;
   }
-  lv.x.setZero(lv.b.rows(), 2);
-  gauss_seidel(lv.a, lv.inverse_diagonal, lv.b, lv.x, true);
-  gather(lv.a, lv.x, lv.residual);
-  lv.residual = lv.b - lv.residual;
+  x.resize(b.rows(), 2);
+  for_rows(b.rows(), threads_, [&](Eigen::Index begin, Eigen::Index end) {
+    std::fill(x.data() + 2 * begin, x.data() + 2 * end, 0.0);
+  });
+  gauss_seidel(lv.a, lv.inverse_diagonal, lv.inverse_l1_diagonal, b, x, true, lv.before, threads_);
+  gather<Gather::residual>(lv.a, x, lv.residual, threads_, &b);
   Level& next = levels_[l + 1];
-  gather(lv.p, lv.residual, next.b);  // P^T r
-  cycle(l + 1);
-  gather(lv.r, next.x, lv.residual);  // P x_coarse
-  lv.x += lv.residual;
-  gauss_seidel(lv.a, lv.inverse_diagonal, lv.b, lv.x, false);
+  gather(lv.p, lv.residual, next.b, threads_);  // P^T r
+  cycle(l + 1, next.b, next.x);
+  gather<Gather::add>(lv.r, next.x, x, threads_);  // + P x_coarse
+  gauss_seidel(lv.a, lv.inverse_diagonal, lv.inverse_l1_diagonal, b, x, false, lv.before, threads_);
 }
 
 void AmgSolver::precondition(const Block& r, Block& z) {
-  levels_[0].b = r;
-  cycle(0);
-  z = levels_[0].x;
+  cycle(0, r, z);
 }
 
 int AmgSolver::solve_nonsymmetric(const Matrix& a_t, const Block& b, Block& x, double tolerance,
                                   int max_iterations) {
   const Eigen::Index n = a_t.rows();
   x.setZero(n, 2);
-  const Eigen::RowVector2d b_norm = b.colwise().norm();
+  const Eigen::RowVector2d b_norm = dot(b, b, threads_, partial_).cwiseSqrt();
   const Eigen::RowVector2d target = tolerance * b_norm;
   bool done[2] = {!(b_norm[0] > 0.0), !(b_norm[1] > 0.0)};
   if (done[0] && done[1]) return 0;
-  r_ = b;
-  r0_ = b;
+  copy(b, r_, threads_);
+  copy(b, r0_, threads_);
   p_.setZero(n, 2);
   q_.setZero(n, 2);  // v
   double rho[2] = {1.0, 1.0}, alpha[2] = {1.0, 1.0}, omega[2] = {1.0, 1.0};
   for (int it = 1; it <= max_iterations; ++it) {
+    const Eigen::RowVector2d rho_new = dot(r0_, r_, threads_, partial_);
+    Eigen::RowVector2d beta(0.0, 0.0), minus_omega(0.0, 0.0);
     for (int k = 0; k < 2; ++k) {
-      if (done[k]) {
-        p_.col(k).setZero();
-        continue;
-      }
-      const double rho_new = r0_.col(k).dot(r_.col(k));
-      if (!(rho_new != 0.0) || !std::isfinite(rho_new)) return max_iterations + 1;
-      const double beta = (rho_new / rho[k]) * (alpha[k] / omega[k]);
-      p_.col(k) = r_.col(k) + beta * (p_.col(k) - omega[k] * q_.col(k));
-      rho[k] = rho_new;
+      if (done[k]) continue;
+      if (!(rho_new[k] != 0.0) || !std::isfinite(rho_new[k])) return max_iterations + 1;
+      beta[k] = (rho_new[k] / rho[k]) * (alpha[k] / omega[k]);
+      minus_omega[k] = -omega[k];
+      rho[k] = rho_new[k];
+    }
+    // p = r + beta (p - omega v); a finished column's p is zero.
+    {
+      const double *r = r_.data(), *v = q_.data();
+      double* p = p_.data();
+      for_rows(n, threads_, [&](Eigen::Index begin, Eigen::Index end) {
+        for (Eigen::Index i = begin; i < end; ++i)
+          for (int k = 0; k < 2; ++k)
+            p[2 * i + k] =
+                done[k] ? 0.0
+                        : r[2 * i + k] + beta[k] * (p[2 * i + k] + minus_omega[k] * v[2 * i + k]);
+      });
     }
     precondition(p_, z_);
-    gather(a_t, z_, q_);
+    gather(a_t, z_, q_, threads_);
+    const Eigen::RowVector2d den = dot(r0_, q_, threads_, partial_);
+    const bool on[2] = {!done[0], !done[1]};
+    Eigen::RowVector2d minus_alpha(0.0, 0.0);
     for (int k = 0; k < 2; ++k) {
       if (done[k]) continue;
-      const double den = r0_.col(k).dot(q_.col(k));
-      if (!(den != 0.0) || !std::isfinite(den)) return max_iterations + 1;
-      alpha[k] = rho[k] / den;
+      if (!(den[k] != 0.0) || !std::isfinite(den[k])) return max_iterations + 1;
+      alpha[k] = rho[k] / den[k];
+      minus_alpha[k] = -alpha[k];
     }
-    s_ = r_;
+    s_.resize(n, 2);
+    add_scaled(r_, minus_alpha, q_, s_, on, threads_);
     for (int k = 0; k < 2; ++k)
-      if (!done[k]) s_.col(k) -= alpha[k] * q_.col(k);
+      if (done[k]) s_.col(k) = r_.col(k);
     precondition(s_, zs_);
-    gather(a_t, zs_, t_);
+    gather(a_t, zs_, t_, threads_);
+    const Eigen::RowVector2d tt = dot(t_, t_, threads_, partial_);
+    const Eigen::RowVector2d ts = dot(t_, s_, threads_, partial_);
+    Eigen::RowVector2d minus_omega_new(0.0, 0.0);
     for (int k = 0; k < 2; ++k) {
       if (done[k]) continue;
-      const double tt = t_.col(k).squaredNorm();
-      omega[k] = tt > 0.0 ? t_.col(k).dot(s_.col(k)) / tt : 0.0;
-      x.col(k) += alpha[k] * z_.col(k) + omega[k] * zs_.col(k);
-      r_.col(k) = s_.col(k) - omega[k] * t_.col(k);
-      if (r_.col(k).norm() <= target[k])
+      omega[k] = tt[k] > 0.0 ? ts[k] / tt[k] : 0.0;
+      minus_omega_new[k] = -omega[k];
+    }
+    {  // x += alpha z + omega zs; r = s - omega t
+      const double *z = z_.data(), *zs = zs_.data(), *sv = s_.data(), *tv = t_.data();
+      double *xv = x.data(), *r = r_.data();
+      for_rows(n, threads_, [&](Eigen::Index begin, Eigen::Index end) {
+        for (Eigen::Index i = begin; i < end; ++i)
+          for (int k = 0; k < 2; ++k) {
+            if (!on[k]) continue;
+            xv[2 * i + k] += alpha[k] * z[2 * i + k] + omega[k] * zs[2 * i + k];
+            r[2 * i + k] = sv[2 * i + k] + minus_omega_new[k] * tv[2 * i + k];
+          }
+      });
+    }
+    const Eigen::RowVector2d rr = dot(r_, r_, threads_, partial_);
+    for (int k = 0; k < 2; ++k) {
+      if (done[k]) continue;
+      if (std::sqrt(rr[k]) <= target[k])
         done[k] = true;
       else if (!(omega[k] != 0.0) || !std::isfinite(omega[k]))
         return max_iterations + 1;
@@ -400,33 +610,41 @@ int AmgSolver::solve(const Block& b, Block& x, double tolerance, int max_iterati
   const Matrix& a = levels_[0].a;
   const Eigen::Index n = a.rows();
   x.setZero(n, 2);
-  const Eigen::RowVector2d b_norm = b.colwise().norm();
+  const Eigen::RowVector2d b_norm = dot(b, b, threads_, partial_).cwiseSqrt();
   Eigen::RowVector2d target = tolerance * b_norm;
   bool done[2] = {!(b_norm[0] > 0.0), !(b_norm[1] > 0.0)};
   if (done[0] && done[1]) return 0;
-  r_ = b;
+  copy(b, r_, threads_);
   precondition(r_, z_);
-  p_ = z_;
-  Eigen::RowVector2d rz = (r_.cwiseProduct(z_)).colwise().sum();
+  copy(z_, p_, threads_);
+  Eigen::RowVector2d rz = dot(r_, z_, threads_, partial_);
   for (int it = 1; it <= max_iterations; ++it) {
-    gather(a, p_, q_);
+    gather(a, p_, q_, threads_);
+    const Eigen::RowVector2d pq = dot(p_, q_, threads_, partial_);
+    const bool on[2] = {!done[0], !done[1]};
+    Eigen::RowVector2d alpha(0.0, 0.0), minus_alpha(0.0, 0.0);
     for (int k = 0; k < 2; ++k) {
       if (done[k]) continue;
-      const double pq = p_.col(k).dot(q_.col(k));
-      if (!(pq > 0.0)) return max_iterations + 1;  // not SPD (or a breakdown)
-      const double alpha = rz[k] / pq;
-      x.col(k) += alpha * p_.col(k);
-      r_.col(k) -= alpha * q_.col(k);
-      if (r_.col(k).norm() <= target[k]) done[k] = true;
+      if (!(pq[k] > 0.0)) return max_iterations + 1;  // not SPD (or a breakdown)
+      alpha[k] = rz[k] / pq[k];
+      minus_alpha[k] = -alpha[k];
     }
+    add_scaled(x, alpha, p_, x, on, threads_);
+    add_scaled(r_, minus_alpha, q_, r_, on, threads_);
+    const Eigen::RowVector2d rr = dot(r_, r_, threads_, partial_);
+    for (int k = 0; k < 2; ++k)
+      if (!done[k] && std::sqrt(rr[k]) <= target[k]) done[k] = true;
     if (done[0] && done[1]) return it;
     precondition(r_, z_);
-    for (int k = 0; k < 2; ++k) {
-      if (done[k]) continue;
-      const double rz_new = r_.col(k).dot(z_.col(k));
-      p_.col(k) = z_.col(k) + (rz_new / rz[k]) * p_.col(k);
-      rz[k] = rz_new;
-    }
+    const Eigen::RowVector2d rz_new = dot(r_, z_, threads_, partial_);
+    const bool active[2] = {!done[0], !done[1]};
+    Eigen::RowVector2d beta(0.0, 0.0);
+    for (int k = 0; k < 2; ++k)
+      if (active[k]) {
+        beta[k] = rz_new[k] / rz[k];
+        rz[k] = rz_new[k];
+      }
+    add_scaled(z_, beta, p_, p_, active, threads_);
   }
   return max_iterations + 1;
 }

@@ -14,7 +14,10 @@
 ///
 /// update() keeps the aggregates and prolongators and recomputes only the Galerkin products
 /// from new values of the same pattern (slim's reweighted proxy from iteration to iteration).
-/// Everything is serial with a fixed order of operations: the same input gives the same bits.
+/// With set_threads(), the passes over large levels (matrix-vector products, the Galerkin
+/// products' columns, the smoother's blocks) run on OpenMP threads; each output entry is computed
+/// by one thread in a fixed order, and the smoother's blocks are fixed sizes, so the same input
+/// gives the same bits for any number of threads.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCholesky>
@@ -48,6 +51,9 @@ class AmgSolver {
   int solve_nonsymmetric(const Matrix& a_t, const Block& b, Block& x, double tolerance,
                          int max_iterations);
 
+  /// Threads for the passes over large levels (>= 1; 1: serial). Does not change any result.
+  void set_threads(int threads) { threads_ = threads > 1 ? threads : 1; }
+
   int levels() const { return static_cast<int>(levels_.size()); }
   /// Whether the hierarchy reached a small coarsest level (kCoarsest unknowns or a few times
   /// that). Strongly varying coefficients can stall the aggregation, leaving a large coarsest
@@ -63,16 +69,20 @@ class AmgSolver {
     Matrix p, r;  ///< prolongator from the next coarser level, and its transpose (both
                   ///< column-major: restriction gathers P's columns, prolongation R's)
     Eigen::VectorXd inverse_diagonal;
-    Block x, b, residual;  ///< cycle buffers
+    Eigen::VectorXd inverse_l1_diagonal;  ///< the hybrid smoother's (levels of several blocks)
+    Block x, b, residual;                 ///< cycle buffers (x and b: levels below the finest)
+    Block before;                         ///< the smoother's copy of x (levels of several blocks)
   };
 
   bool finish_hierarchy();
-  void cycle(int l);
+  /// One V-cycle from level l down, on b into x.
+  void cycle(int l, const Block& b, Block& x);
   void copy_lower(const Matrix& lower);
 
   std::vector<Level> levels_;
   std::vector<int> full_source_;  ///< per entry of levels_[0].a: its entry in the lower triangle
-  std::vector<double> accumulator_;
+  std::vector<std::vector<double>> accumulators_;  ///< the sparse products' columns, per thread
+  int threads_ = 1;
   std::vector<int> marker_, rows_;  ///< scratch of the sparse products' patterns
   std::vector<Matrix> ap_;          ///< A_l P_l per level, its pattern fixed at setup
   Eigen::SimplicialLDLT<Matrix> coarsest_;
@@ -80,6 +90,7 @@ class AmgSolver {
   void precondition(const Block& r, Block& z);
 
   Block r_, z_, p_, q_, r0_, s_, t_, zs_;
+  std::vector<double> partial_;  ///< the dot products' sums per block of rows
 };
 
 }  // namespace diskify::param

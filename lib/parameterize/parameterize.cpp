@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -161,6 +162,9 @@ constexpr double kMaxUv = 0x1p500;
 /// slim: a start whose solve built at least this many triplets (16 MB; a chart of about 87k
 /// triangles) frees its solver's buffers before the optimization (release_fixed_boundary).
 constexpr std::size_t kReleaseTriplets = std::size_t(1) << 20;
+/// A chart of at least this many faces, with two thirds of all the charts' faces, is unwrapped
+/// alone with the solver's passes on every thread (smaller ones gain nothing from them).
+constexpr long long kAloneMinFaces = 20000;
 
 /// One thread's buffers: vertex stamps of mesh size and the per-chart buffers and solvers,
 /// reused from chart to chart.
@@ -557,16 +561,29 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
     }
   };
   const int threads = detail::thread_count(options.threads, count);
+  const int pool = detail::thread_count(options.threads, std::numeric_limits<int>::max());
+  // A chart with most of the faces runs first and alone, its solver's passes on every thread
+  // (amg.hpp; the bits do not depend on the threads): over charts, one thread would carry it
+  // while the others finish the small ones and wait.
+  int alone = 0;
+  if (pool > 1 && count > 0) {
+    long long total = 0;
+    for (int i = 0; i < count; ++i) total += chart_faces(i);
+    const long long largest = chart_faces(order[0]);
+    if (count == 1 || (largest >= kAloneMinFaces && 3 * largest >= 2 * total)) alone = 1;
+  }
   const auto loop_begin = std::chrono::steady_clock::now();
-  if (threads == 1) {  // no OpenMP team at all
+  if (threads == 1 || alone == 1) {  // no OpenMP team over charts for the first one(s)
     ChartWorker w(mesh.n_vertices());
-    for (int i = 0; i < count; ++i) run(i, w);
-  } else {
+    w.ws.amg.set_threads(alone == 1 ? pool : 1);
+    for (int i = 0; i < (threads == 1 ? count : alone); ++i) run(i, w);
+  }
+  if (threads > 1 && alone < count) {
 #pragma omp parallel num_threads(threads)
     {
       ChartWorker w(mesh.n_vertices());
 #pragma omp for schedule(dynamic, 1)
-      for (int i = 0; i < count; ++i) run(i, w);
+      for (int i = alone; i < count; ++i) run(i, w);
     }
   }
   const double loop_seconds =
