@@ -33,7 +33,10 @@ constexpr int kCoarsestAccepted = 2000;
 constexpr Eigen::Index kPlainAggregationMin = 65536;
 /// Power iterations that estimate the spectral radius of D^-1 A for the prolongator's smoothing.
 constexpr int kPowerIterations = 12;
-/// Passes over at least this many rows or columns run on the solver's threads (set_threads).
+/// Passes over at least this many rows or columns run on the solver's threads (set_threads),
+/// scheduled dynamically: on a shared machine one thread may be held up, and the others then
+/// take its share instead of waiting for it (each output entry is still one thread's, in a
+/// fixed order, so the bits stay the same).
 constexpr int kParallelFrom = 8192;
 /// The smoother relaxes blocks of consecutive unknowns at once (hybrid Gauss-Seidel: Gauss-Seidel
 /// inside a block, l1-Jacobi between blocks), as many as a power of two lets each keep at least
@@ -163,7 +166,7 @@ void gather(const Matrix& m, const Block& in, Block& out, int threads, const Blo
   double* y = out.data();
   const double* rhs = mode == Gather::residual ? b->data() : nullptr;
   const int t = pass_threads(threads, cols);
-#pragma omp parallel for num_threads(t) schedule(static) if (t > 1)
+#pragma omp parallel for num_threads(t) schedule(dynamic, 2048) if (t > 1)
   for (int i = 0; i < cols; ++i) {
     double s0 = 0.0, s1 = 0.0;
     for (int k = outer[i]; k < outer[i + 1]; ++k) {
@@ -194,7 +197,7 @@ template <class Body>
 void for_rows(Eigen::Index n, int threads, const Body& body) {
   const Eigen::Index blocks = (n + kVectorBlock - 1) / kVectorBlock;
   const int t = pass_threads(threads, n);
-#pragma omp parallel for num_threads(t) schedule(static) if (t > 1)
+#pragma omp parallel for num_threads(t) schedule(dynamic, 1) if (t > 1)
   for (Eigen::Index k = 0; k < blocks; ++k)
     body(k * kVectorBlock, std::min(n, (k + 1) * kVectorBlock));
 }
@@ -283,7 +286,7 @@ void gauss_seidel(const Matrix& a, const Eigen::VectorXd& inverse_diagonal,
   copy(x, before, threads);
   const double* old = before.data();
   const int blocks = (n + size - 1) / size;
-#pragma omp parallel for num_threads(threads) schedule(static, 1) if (threads > 1)
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1) if (threads > 1)
   for (int block = 0; block < blocks; ++block) {
     const int lo = block * size, hi = std::min(n, lo + size);
     auto relax = [&](int i) {
@@ -317,7 +320,7 @@ Eigen::VectorXd inverse_l1_diagonal(const Matrix& a, const Eigen::VectorXd& diag
   const int* inner = a.innerIndexPtr();
   const double* value = a.valuePtr();
   const int t = pass_threads(threads, n);
-#pragma omp parallel for num_threads(t) schedule(static) if (t > 1)
+#pragma omp parallel for num_threads(t) schedule(dynamic, 2048) if (t > 1)
   for (int i = 0; i < n; ++i) {
     const int lo = i / size * size, hi = lo + size;
     double sum = diagonal[i];
@@ -345,7 +348,7 @@ void multiply_into(const Matrix& a, const Matrix& b, Matrix& c,
 #pragma omp parallel num_threads(t) if (t > 1)
   {
     double* acc = accumulators[static_cast<std::size_t>(t > 1 ? thread_index() : 0)].data();
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 256)
     for (int j = 0; j < cols; ++j) {
       for (int k = b_outer[j]; k < b_outer[j + 1]; ++k) {
         const double bv = b_value[k];

@@ -37,6 +37,9 @@ struct SlimWorkspace {
   std::vector<Eigen::VectorXd> history_s, history_y;  ///< L-BFGS pairs (ring buffer)
   std::vector<double> history_rho;
   AmgSolver::Block block_out;  ///< amg's solution, (u, v) per row
+  /// Per-face values of a chunk of the passes run on threads (Problem::per_face).
+  std::vector<std::array<double, 4>> face_values;
+  int threads = 1;  ///< threads of the per-face passes (a chart unwrapped alone)
 };
 
 /// Buffers and solvers reused from chart to chart.

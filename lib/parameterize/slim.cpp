@@ -94,6 +94,10 @@ constexpr double kBarrierReach = 0.5;
 constexpr double kBarrierNeighbours = 4.0;
 /// The two sides of a slit repel from this many barrier reaches.
 constexpr double kBarrierSlitReach = 2.0;
+/// The per-face passes of a chart unwrapped alone on several threads go by chunks of this many
+/// triangles: each chunk's per-triangle values on the threads, then used in triangle order on
+/// one, so every sum is the serial loop's, bit for bit.
+constexpr std::size_t kFaceChunk = 32768;
 
 double cross(const Vec2& a, const Vec2& b) {
   return a[0] * b[1] - a[1] * b[0];
@@ -187,16 +191,33 @@ class Problem {
 
   /// +inf if a triangle is not positive (energy-free triangles included).
   double energy(const Eigen::VectorXd& x) const {
+    constexpr double inf = std::numeric_limits<double>::infinity();
     double e = 0.0;
-    for (std::size_t f = 0; f < nf_; ++f) {
-      if (!(doubled_uv_area(x, f) > 0.0)) return std::numeric_limits<double>::infinity();
-      if (s_.area[f] == 0.0) continue;
-      const Eigen::Matrix2d j = jacobian(x, f);
-      const double det = j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0);
-      if (!(det > 0.0)) return std::numeric_limits<double>::infinity();
-      const double frob = j.squaredNorm();
-      e += s_.area[f] * (frob + frob / (det * det));
-    }
+    per_face(
+        [&](std::size_t f, std::array<double, 4>& out) {
+          if (!(doubled_uv_area(x, f) > 0.0)) {
+            out[0] = inf;
+            return;
+          }
+          out[0] = 0.0;
+          if (s_.area[f] == 0.0) return;
+          const Eigen::Matrix2d j = jacobian(x, f);
+          const double det = j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0);
+          if (!(det > 0.0)) {
+            out[0] = inf;
+            return;
+          }
+          const double frob = j.squaredNorm();
+          out[0] = s_.area[f] * (frob + frob / (det * det));
+        },
+        [&](std::size_t, const std::array<double, 4>& v) {
+          if (v[0] == inf) {
+            e = inf;
+            return false;
+          }
+          e += v[0];
+          return true;
+        });
     return e;
   }
 
@@ -204,37 +225,48 @@ class Problem {
   /// the gradient operator.
   void gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
     g.setZero(2 * n_);
-    for (std::size_t f = 0; f < nf_; ++f) {
-      const double af = s_.area[f];
-      if (af == 0.0) continue;
-      const auto& t = c_.triangles[f];
-      const Eigen::Matrix2d j = jacobian(x, f);
-      const double det = j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0);
-      const double frob = j.squaredNorm(), inv2 = 1.0 / (det * det);
-      Eigen::Matrix2d cof;
-      cof << j(1, 1), -j(1, 0), -j(0, 1), j(0, 0);
-      const Eigen::Matrix2d d = 2.0 * af * ((1.0 + inv2) * j - frob * inv2 / det * cof);
-      const auto &gx = s_.gx[f], &gy = s_.gy[f];
-      for (int k = 0; k < 3; ++k) {
-        g[2 * t[k]] += d(0, 0) * gx[k] + d(0, 1) * gy[k];
-        g[2 * t[k] + 1] += d(1, 0) * gx[k] + d(1, 1) * gy[k];
-      }
-    }
+    per_face(
+        [&](std::size_t f, std::array<double, 4>& d) {
+          const double af = s_.area[f];
+          if (af == 0.0) return;
+          const Eigen::Matrix2d j = jacobian(x, f);
+          const double det = j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0);
+          const double frob = j.squaredNorm(), inv2 = 1.0 / (det * det);
+          Eigen::Matrix2d cof;
+          cof << j(1, 1), -j(1, 0), -j(0, 1), j(0, 0);
+          const Eigen::Matrix2d m = 2.0 * af * ((1.0 + inv2) * j - frob * inv2 / det * cof);
+          d = {m(0, 0), m(0, 1), m(1, 0), m(1, 1)};
+        },
+        [&](std::size_t f, const std::array<double, 4>& d) {
+          if (s_.area[f] == 0.0) return true;
+          const auto& t = c_.triangles[f];
+          const auto &gx = s_.gx[f], &gy = s_.gy[f];
+          for (int k = 0; k < 3; ++k) {
+            g[2 * t[k]] += d[0] * gx[k] + d[1] * gy[k];
+            g[2 * t[k] + 1] += d[2] * gx[k] + d[3] * gy[k];
+          }
+          return true;
+        });
   }
 
   /// The first step along d at which a triangle's UV area vanishes (+inf if none).
   double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& d) const {
     double t_max = std::numeric_limits<double>::infinity();
-    for (const auto& t : c_.triangles) {
-      const Vec2 p0(x[2 * t[0]], x[2 * t[0] + 1]);
-      const Vec2 e1 = Vec2(x[2 * t[1]], x[2 * t[1] + 1]) - p0;
-      const Vec2 e2 = Vec2(x[2 * t[2]], x[2 * t[2] + 1]) - p0;
-      const Vec2 d0(d[2 * t[0]], d[2 * t[0] + 1]);
-      const Vec2 f1 = Vec2(d[2 * t[1]], d[2 * t[1] + 1]) - d0;
-      const Vec2 f2 = Vec2(d[2 * t[2]], d[2 * t[2] + 1]) - d0;
-      t_max = std::min(t_max,
-                       first_collapse(cross(f1, f2), cross(e1, f2) + cross(f1, e2), cross(e1, e2)));
-    }
+    per_face(
+        [&](std::size_t f, std::array<double, 4>& out) {
+          const auto& t = c_.triangles[f];
+          const Vec2 p0(x[2 * t[0]], x[2 * t[0] + 1]);
+          const Vec2 e1 = Vec2(x[2 * t[1]], x[2 * t[1] + 1]) - p0;
+          const Vec2 e2 = Vec2(x[2 * t[2]], x[2 * t[2] + 1]) - p0;
+          const Vec2 d0(d[2 * t[0]], d[2 * t[0] + 1]);
+          const Vec2 f1 = Vec2(d[2 * t[1]], d[2 * t[1] + 1]) - d0;
+          const Vec2 f2 = Vec2(d[2 * t[2]], d[2 * t[2] + 1]) - d0;
+          out[0] = first_collapse(cross(f1, f2), cross(e1, f2) + cross(f1, e2), cross(e1, e2));
+        },
+        [&](std::size_t, const std::array<double, 4>& v) {
+          t_max = std::min(t_max, v[0]);
+          return true;
+        });
     return t_max;
   }
 
@@ -340,23 +372,55 @@ class Problem {
   void assemble_isotropic_proxy(const Eigen::VectorXd& x) {
     double* value = s_.isotropic.valuePtr();
     std::fill(value, value + s_.isotropic.nonZeros(), 0.0);
-    for (std::size_t f = 0; f < nf_; ++f) {
-      const double af = s_.area[f];
-      if (af == 0.0) continue;
-      double w1 = 0.0, w2 = 0.0;
-      slim_weights(jacobian(x, f), w1, w2);
-      const double m = af * (w1 + w2);
-      const auto &gx = s_.gx[f], &gy = s_.gy[f];
-      for (int k = 0; k < 3; ++k)
-        for (int l = 0; l < 3; ++l) {
-          const int pos = s_.isotropic_pos[f][3 * k + l];
-          if (pos >= 0) value[pos] += m * (gx[k] * gx[l] + gy[k] * gy[l]);
-        }
-    }
+    per_face(
+        [&](std::size_t f, std::array<double, 4>& out) {
+          const double af = s_.area[f];
+          if (af == 0.0) return;
+          double w1 = 0.0, w2 = 0.0;
+          slim_weights(jacobian(x, f), w1, w2);
+          out[0] = af * (w1 + w2);
+        },
+        [&](std::size_t f, const std::array<double, 4>& v) {
+          if (s_.area[f] == 0.0) return true;
+          const double m = v[0];
+          const auto &gx = s_.gx[f], &gy = s_.gy[f];
+          for (int k = 0; k < 3; ++k)
+            for (int l = 0; l < 3; ++l) {
+              const int pos = s_.isotropic_pos[f][3 * k + l];
+              if (pos >= 0) value[pos] += m * (gx[k] * gx[l] + gy[k] * gy[l]);
+            }
+          return true;
+        });
     add_proximal(s_.isotropic, s_.diagonal_pos);
   }
 
  private:
+  /// consume(f, values) in triangle order over the values compute(f, values) gives (both on
+  /// this thread, or compute by chunks on the workspace's threads); consume returning false
+  /// stops the pass.
+  template <class Compute, class Consume>
+  void per_face(const Compute& compute, const Consume& consume) const {
+    std::array<double, 4> one{};
+    if (s_.threads <= 1 || nf_ < 2 * kFaceChunk) {
+      for (std::size_t f = 0; f < nf_; ++f) {
+        compute(f, one);
+        if (!consume(f, one)) return;
+      }
+      return;
+    }
+    std::vector<std::array<double, 4>>& values = s_.face_values;
+    values.resize(kFaceChunk);
+    for (std::size_t begin = 0; begin < nf_; begin += kFaceChunk) {
+      const std::ptrdiff_t size = static_cast<std::ptrdiff_t>(std::min(kFaceChunk, nf_ - begin));
+#pragma omp parallel for num_threads(s_.threads) schedule(dynamic, 1024)
+      for (std::ptrdiff_t i = 0; i < size; ++i)
+        compute(begin + static_cast<std::size_t>(i), values[static_cast<std::size_t>(i)]);
+      for (std::ptrdiff_t i = 0; i < size; ++i)
+        if (!consume(begin + static_cast<std::size_t>(i), values[static_cast<std::size_t>(i)]))
+          return;
+    }
+  }
+
   double doubled_uv_area(const Eigen::VectorXd& x, std::size_t f) const {
     const auto& t = c_.triangles[f];
     const double ax = x[2 * t[0]], ay = x[2 * t[0] + 1];
