@@ -56,6 +56,19 @@ AmgSolver::Block right_hand_sides(int n) {
   return b;
 }
 
+/// The preconditioner's matrix of a nonsymmetric a (a_t its transpose): symmetrized
+/// off-diagonals, made diagonally dominant; its lower triangle.
+Matrix symmetric_part_lower(const Matrix& a, const Matrix& a_t) {
+  Matrix sym = 0.5 * (a + a_t);
+  for (int i = 0; i < sym.rows(); ++i) {
+    double off = 0.0;
+    for (Matrix::InnerIterator e(sym, i); e; ++e)
+      if (e.row() != i) off += std::abs(e.value());
+    sym.coeffRef(i, i) = std::max(sym.coeff(i, i), off + 1e-3);
+  }
+  return sym.triangularView<Eigen::Lower>();
+}
+
 double relative_error(const AmgSolver::Block& x, const Eigen::MatrixXd& reference) {
   return (Eigen::MatrixXd(x) - reference).norm() / reference.norm();
 }
@@ -149,16 +162,8 @@ TEST_CASE("amg: BiCGSTAB preconditioned on the symmetric part solves a nonsymmet
   const Matrix a = grid_matrix(m, 10.0, 0.8);
   const Matrix a_t = a.transpose();
   REQUIRE((Matrix(a - a_t)).norm() > 0.1);  // really nonsymmetric
-  // The preconditioner's matrix: symmetrized off-diagonals, diagonally dominant.
-  Matrix sym = 0.5 * (a + a_t);
-  for (int i = 0; i < sym.rows(); ++i) {
-    double off = 0.0;
-    for (Matrix::InnerIterator e(sym, i); e; ++e)
-      if (e.row() != i) off += std::abs(e.value());
-    sym.coeffRef(i, i) = std::max(sym.coeff(i, i), off + 1e-3);
-  }
   AmgSolver amg;
-  REQUIRE(amg.setup(Matrix(sym.triangularView<Eigen::Lower>())));
+  REQUIRE(amg.setup(symmetric_part_lower(a, a_t)));
   const AmgSolver::Block b = right_hand_sides(m * m);
   Eigen::SparseLU<Matrix> lu(a);
   REQUIRE(lu.info() == Eigen::Success);
@@ -169,23 +174,14 @@ TEST_CASE("amg: BiCGSTAB preconditioned on the symmetric part solves a nonsymmet
   CHECK(relative_error(x, reference) < 1e-6);
 }
 
-TEST_CASE(
-    "amg: threads give the same bits, and the hybrid smoother converges like the serial one") {
-  // 260 x 260 = 67,600 unknowns: two blocks of the smoother, so its hybrid sweep (Gauss-Seidel
-  // in each block, l1-Jacobi between them) and every pass on the threads are exercised.
+TEST_CASE("amg: threads give the same bits") {
+  // 260 x 260 = 67,600 unknowns: every pass over the finest levels runs on the threads.
   const int m = 260;
   const Matrix full = grid_matrix(m, 1000.0, 0.0);
   const Matrix lower = full.triangularView<Eigen::Lower>();
   const Matrix skewed = grid_matrix(m, 10.0, 0.8);
   const Matrix skewed_t = skewed.transpose();
-  Matrix sym = 0.5 * (skewed + skewed_t);
-  for (int i = 0; i < sym.rows(); ++i) {
-    double off = 0.0;
-    for (Matrix::InnerIterator e(sym, i); e; ++e)
-      if (e.row() != i) off += std::abs(e.value());
-    sym.coeffRef(i, i) = std::max(sym.coeff(i, i), off + 1e-3);
-  }
-  const Matrix sym_lower = sym.triangularView<Eigen::Lower>();
+  const Matrix sym_lower = symmetric_part_lower(skewed, skewed_t);
   const AmgSolver::Block b = right_hand_sides(m * m);
   Eigen::SimplicialLDLT<Matrix> ldlt(full);
   const Eigen::MatrixXd reference = ldlt.solve(Eigen::MatrixXd(b));

@@ -726,9 +726,8 @@ TEST_CASE("threads: the atlas is the same, bit for bit, for 1, 2 and 8 threads")
 TEST_CASE("threads: a chart unwrapped alone, its solver on the threads, is the same bit for bit") {
   // One bumpy 182 x 182 disk (33,489 vertices, 66,248 triangles): a chart with most of the faces
   // runs alone, its multigrid passes and its per-triangle passes (two chunks of 32,768 and more)
-  // on every thread (the hybrid smoother, on larger systems, is tested in test_amg.cpp). The
-  // mean-value start and slim both take the multigrid path (slim_amg_min_vertices lowered), and
-  // the bits must not depend on the threads.
+  // on every thread. The mean-value start and slim both take the multigrid path
+  // (slim_amg_min_vertices lowered), and the bits must not depend on the threads.
   const int n = 182;
   const diskify::Soup soup = fixtures::grid(n, n, false, false, [&](int i, int j) {
     const double x = 4.0 * i / n, y = 4.0 * j / n;

@@ -38,20 +38,6 @@ constexpr int kPowerIterations = 12;
 /// take its share instead of waiting for it (each output entry is still one thread's, in a
 /// fixed order, so the bits stay the same).
 constexpr int kParallelFrom = 8192;
-/// The smoother relaxes blocks of consecutive unknowns at once (hybrid Gauss-Seidel: Gauss-Seidel
-/// inside a block, l1-Jacobi between blocks), as many as a power of two lets each keep at least
-/// this many unknowns. The blocks depend on the level's size only, not on the threads, so
-/// neither do the bits; a level of less than two such blocks is plain Gauss-Seidel. (Each border
-/// weakens the smoother: blocks of 16,384 cost kitten's 53k-unknown disk 6% more iterations.)
-constexpr int kSmootherBlockMin = 32768;
-
-/// The smoother's block size on a level of n unknowns (n: one block).
-int smoother_block(int n) {
-  int blocks = 1;
-  while (n / (2 * blocks) >= kSmootherBlockMin) blocks *= 2;
-  return (n + blocks - 1) / blocks;
-}
-
 /// The calling thread's index in its OpenMP team (0 outside one).
 int thread_index() {
 #ifdef _OPENMP
@@ -249,86 +235,32 @@ void copy(const Block& a, Block& out, int threads) {
 }
 
 /// Gauss-Seidel sweep on a x = b, both columns (a full symmetric, so column i is row i), in the
-/// residual form x_i += (b_i - (a x)_i) / a_ii: the row's sum includes the diagonal. Hybrid on a
-/// level of several blocks (smoother_block): each block is swept on its own (on any thread),
-/// reading the unknowns of other blocks as they were before the sweep (`before`), and dividing by
-/// the l1 diagonal (l1_diagonal()): plain hybrid Gauss-Seidel, Jacobi between the blocks, diverges
-/// where a strong connection crosses a block border (slim's proxy at a squeezed start: CG took 558
-/// iterations instead of 46). The backward sweep is the forward one's adjoint, so the cycle
-/// stays symmetric.
-void gauss_seidel(const Matrix& a, const Eigen::VectorXd& inverse_diagonal,
-                  const Eigen::VectorXd& inverse_l1_diagonal, const Block& b, Block& x,
-                  bool forward, Block& before, int threads) {
+/// residual form x_i += (b_i - (a x)_i) / a_ii: the row's sum includes the diagonal, so the loop
+/// has no branch. Serial: a hybrid sweep (Gauss-Seidel in blocks on the threads, l1-Jacobi
+/// between them; Baker, Falgout, Kolev and Yang 2011) was measured and not kept, its extra
+/// iterations (the 1M torus: 93 -> 98) taking back what the threads gave.
+void gauss_seidel(const Matrix& a, const Eigen::VectorXd& inverse_diagonal, const Block& b,
+                  Block& x, bool forward) {
   const int n = static_cast<int>(a.rows());
   const int* outer = a.outerIndexPtr();
   const int* inner = a.innerIndexPtr();
   const double* value = a.valuePtr();
   const double* rhs = b.data();
   double* y = x.data();
-  const int size = smoother_block(n);
-  if (size >= n) {
-    auto relax = [&](int i) {
-      double s0 = rhs[2 * i], s1 = rhs[2 * i + 1];
-      for (int k = outer[i]; k < outer[i + 1]; ++k) {
-        const int j = inner[k];
-        s0 -= value[k] * y[2 * j];
-        s1 -= value[k] * y[2 * j + 1];
-      }
-      y[2 * i] += s0 * inverse_diagonal[i];
-      y[2 * i + 1] += s1 * inverse_diagonal[i];
-    };
-    if (forward)
-      for (int i = 0; i < n; ++i) relax(i);
-    else
-      for (int i = n - 1; i >= 0; --i) relax(i);
-    return;
-  }
-  copy(x, before, threads);
-  const double* old = before.data();
-  const int blocks = (n + size - 1) / size;
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1) if (threads > 1)
-  for (int block = 0; block < blocks; ++block) {
-    const int lo = block * size, hi = std::min(n, lo + size);
-    auto relax = [&](int i) {
-      double s0 = rhs[2 * i], s1 = rhs[2 * i + 1];
-      for (int k = outer[i]; k < outer[i + 1]; ++k) {
-        const int j = inner[k];
-        const double* from = j >= lo && j < hi ? y : old;
-        s0 -= value[k] * from[2 * j];
-        s1 -= value[k] * from[2 * j + 1];
-      }
-      y[2 * i] += s0 * inverse_l1_diagonal[i];
-      y[2 * i + 1] += s1 * inverse_l1_diagonal[i];
-    };
-    if (forward)
-      for (int i = lo; i < hi; ++i) relax(i);
-    else
-      for (int i = hi - 1; i >= lo; --i) relax(i);
-  }
-}
-
-/// The inverse of the l1 diagonal of hybrid Gauss-Seidel (Baker, Falgout, Kolev and Yang 2011,
-/// "Multigrid smoothers for ultraparallel computing"): a_ii plus the |a_ij| of the row's
-/// entries in other blocks; it makes the hybrid sweep convergent for any SPD matrix. Empty for
-/// a level of one block.
-Eigen::VectorXd inverse_l1_diagonal(const Matrix& a, const Eigen::VectorXd& diagonal, int threads) {
-  const int n = static_cast<int>(a.rows());
-  const int size = smoother_block(n);
-  if (size >= n) return Eigen::VectorXd();
-  Eigen::VectorXd d(n);
-  const int* outer = a.outerIndexPtr();
-  const int* inner = a.innerIndexPtr();
-  const double* value = a.valuePtr();
-  const int t = pass_threads(threads, n);
-#pragma omp parallel for num_threads(t) schedule(dynamic, 2048) if (t > 1)
-  for (int i = 0; i < n; ++i) {
-    const int lo = i / size * size, hi = lo + size;
-    double sum = diagonal[i];
-    for (int k = outer[i]; k < outer[i + 1]; ++k)
-      if (inner[k] < lo || inner[k] >= hi) sum += std::abs(value[k]);
-    d[i] = 1.0 / sum;
-  }
-  return d;
+  auto relax = [&](int i) {
+    double s0 = rhs[2 * i], s1 = rhs[2 * i + 1];
+    for (int k = outer[i]; k < outer[i + 1]; ++k) {
+      const int j = inner[k];
+      s0 -= value[k] * y[2 * j];
+      s1 -= value[k] * y[2 * j + 1];
+    }
+    y[2 * i] += s0 * inverse_diagonal[i];
+    y[2 * i + 1] += s1 * inverse_diagonal[i];
+  };
+  if (forward)
+    for (int i = 0; i < n; ++i) relax(i);
+  else
+    for (int i = n - 1; i >= 0; --i) relax(i);
 }
 
 /// c = a b numerically, c's pattern already that of the product (set by multiply() from the
@@ -487,9 +419,7 @@ bool AmgSolver::coarse_enough() const {
 bool AmgSolver::finish_hierarchy() {
   for (std::size_t l = 0; l < levels_.size(); ++l) {
     Level& lv = levels_[l];
-    const Eigen::VectorXd diagonal = diagonal_of(lv.a);
-    lv.inverse_diagonal = diagonal.cwiseInverse();
-    lv.inverse_l1_diagonal = inverse_l1_diagonal(lv.a, diagonal, threads_);
+    lv.inverse_diagonal = diagonal_of(lv.a).cwiseInverse();
     if (l > 0) {  // the finest level's b and x are the caller's
       lv.x.resize(lv.a.rows(), 2);
       lv.b.resize(lv.a.rows(), 2);
@@ -511,13 +441,13 @@ void AmgSolver::cycle(int l, const Block& b, Block& x) {
   for_rows(b.rows(), threads_, [&](Eigen::Index begin, Eigen::Index end) {
     std::fill(x.data() + 2 * begin, x.data() + 2 * end, 0.0);
   });
-  gauss_seidel(lv.a, lv.inverse_diagonal, lv.inverse_l1_diagonal, b, x, true, lv.before, threads_);
+  gauss_seidel(lv.a, lv.inverse_diagonal, b, x, true);
   gather<Gather::residual>(lv.a, x, lv.residual, threads_, &b);
   Level& next = levels_[l + 1];
   gather(lv.p, lv.residual, next.b, threads_);  // P^T r
   cycle(l + 1, next.b, next.x);
   gather<Gather::add>(lv.r, next.x, x, threads_);  // + P x_coarse
-  gauss_seidel(lv.a, lv.inverse_diagonal, lv.inverse_l1_diagonal, b, x, false, lv.before, threads_);
+  gauss_seidel(lv.a, lv.inverse_diagonal, b, x, false);
 }
 
 void AmgSolver::precondition(const Block& r, Block& z) {

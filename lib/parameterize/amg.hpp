@@ -15,9 +15,10 @@
 /// update() keeps the aggregates and prolongators and recomputes only the Galerkin products
 /// from new values of the same pattern (slim's reweighted proxy from iteration to iteration).
 /// With set_threads(), the passes over large levels (matrix-vector products, the Galerkin
-/// products' columns, the smoother's blocks) run on OpenMP threads; each output entry is computed
-/// by one thread in a fixed order, and the smoother's blocks are fixed sizes, so the same input
-/// gives the same bits for any number of threads.
+/// products' columns, the Krylov vectors' updates and dot products) run on OpenMP threads; each
+/// output entry is computed by one thread in a fixed order, and the dot products are summed per
+/// fixed block of rows, so the same input gives the same bits for any number of threads. The
+/// Gauss-Seidel smoother stays serial.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCholesky>
@@ -69,9 +70,7 @@ class AmgSolver {
     Matrix p, r;  ///< prolongator from the next coarser level, and its transpose (both
                   ///< column-major: restriction gathers P's columns, prolongation R's)
     Eigen::VectorXd inverse_diagonal;
-    Eigen::VectorXd inverse_l1_diagonal;  ///< the hybrid smoother's (levels of several blocks)
-    Block x, b, residual;                 ///< cycle buffers (x and b: levels below the finest)
-    Block before;                         ///< the smoother's copy of x (levels of several blocks)
+    Block x, b, residual;  ///< cycle buffers (x and b: levels below the finest)
   };
 
   bool finish_hierarchy();
