@@ -22,6 +22,18 @@
 
 namespace checks {
 
+/// Corners (face halfedges) whose UVs differ, bit for bit, between two copies of one mesh (the
+/// same halfedges; checked).
+inline std::size_t differing_uvs(diskify::Mesh& a, diskify::Mesh& b) {
+  REQUIRE(a.n_halfedges() == b.n_halfedges());
+  auto ua = diskify::halfedge_uv(a);
+  auto ub = diskify::halfedge_uv(b);
+  std::size_t n = 0;
+  for (auto h : a.halfedges())
+    if (!a.is_boundary(h) && !(ua[h][0] == ub[h][0] && ua[h][1] == ub[h][1])) ++n;
+  return n;
+}
+
 /// The soup's triangles as a mesh, face i = soup face i (reversed if `flip`), without repair:
 /// every soup face must be a triangle that OpenMesh accepts.
 inline diskify::Mesh build_mesh(const diskify::Soup& soup, bool flip = false) {

@@ -278,11 +278,7 @@ TEST_CASE("amg: slim with the iterative solver gives the factorization's map") {
   diskify::Mesh large = base;
   const diskify::ParameterizeResult automatic = diskify::parameterize(large, options);
   CHECK(automatic.slim_amg_charts == 1);
-  auto a_uv = diskify::halfedge_uv(amg_mesh), l_uv = diskify::halfedge_uv(large);
-  std::size_t differ = 0;
-  for (auto h : amg_mesh.halfedges())
-    if (!amg_mesh.is_boundary(h)) differ += a_uv[h] == l_uv[h] ? 0 : 1;
-  CHECK(differ == 0);  // the same solver, the same bits
+  CHECK(checks::differing_uvs(amg_mesh, large) == 0);  // the same solver, the same bits
 
   options.slim_cg_tolerance = 0.0;
   CHECK_THROWS_AS(diskify::parameterize(large, options), diskify::Error);

@@ -415,16 +415,7 @@ TEST_CASE("pack_with_splits: a long strip is cut across until the packing fills 
   Mesh again = strip();
   diskify::PackSplitResult r2;
   diskify::pack_with_splits(again, slim(), split, pack, options, r2);
-  // Corners (face halfedges) whose UVs differ between two copies of one mesh, bit for bit.
-  auto differing = [](Mesh& a, Mesh& b) {
-    auto ua = diskify::halfedge_uv(a);
-    auto ub = diskify::halfedge_uv(b);
-    int n = 0;
-    for (auto h : a.halfedges())
-      if (!a.is_boundary(h) && !(ua[h][0] == ub[h][0] && ua[h][1] == ub[h][1])) ++n;
-    return n;
-  };
-  CHECK(differing(mesh, again) == 0);
+  CHECK(checks::differing_uvs(mesh, again) == 0);
   // A gain no split can reach: every trial refused, and the mesh ends as pack() leaves it.
   diskify::PackSplitOptions never = options;
   never.min_gain = 100.0;
@@ -436,7 +427,7 @@ TEST_CASE("pack_with_splits: a long strip is cut across until the packing fills 
   CHECK(r3.trials == 1);  // one chart: refused once, nothing left to try
   auto region_refused = diskify::face_region(refused);
   for (auto f : refused.faces()) CHECK(region_refused[f] == 0);
-  CHECK(differing(refused, plain) == 0);
+  CHECK(checks::differing_uvs(refused, plain) == 0);
   // Target 0: no trial. Bad values are refused.
   diskify::PackSplitOptions off = options;
   off.target = 0.0;
@@ -674,12 +665,7 @@ TEST_CASE("slim atlas: the same seed gives the same UVs, bit for bit") {
     diskify::AtlasResult a, b;
     diskify::make_atlas(soup, options, a);
     diskify::make_atlas(soup, options, b);
-    auto ua = diskify::halfedge_uv(a.repaired.mesh), ub = diskify::halfedge_uv(b.repaired.mesh);
-    REQUIRE(a.repaired.mesh.n_halfedges() == b.repaired.mesh.n_halfedges());
-    std::size_t differ = 0;
-    for (auto h : a.repaired.mesh.halfedges())  // corners only: boundary halfedges have no UV
-      if (!a.repaired.mesh.is_boundary(h)) differ += ua[h] == ub[h] ? 0 : 1;
-    CHECK(differ == 0);
+    CHECK(checks::differing_uvs(a.repaired.mesh, b.repaired.mesh) == 0);
     CHECK(a.parameterization.flipped_triangles == 0);
   }
 }
@@ -703,18 +689,12 @@ TEST_CASE("threads: the atlas is the same, bit for bit, for 1, 2 and 8 threads")
         options.parameterize.threads = 1;
         diskify::AtlasResult one;
         diskify::make_atlas(soup, options, one);
-        auto u1 = diskify::halfedge_uv(one.repaired.mesh);
         for (int threads : {2, 8}) {
           CAPTURE(threads);
           options.parameterize.threads = threads;
           diskify::AtlasResult more;
           diskify::make_atlas(soup, options, more);
-          REQUIRE(more.repaired.mesh.n_halfedges() == one.repaired.mesh.n_halfedges());
-          auto un = diskify::halfedge_uv(more.repaired.mesh);
-          std::size_t differ = 0;
-          for (auto h : one.repaired.mesh.halfedges())
-            if (!one.repaired.mesh.is_boundary(h)) differ += u1[h] == un[h] ? 0 : 1;
-          CHECK(differ == 0);
+          CHECK(checks::differing_uvs(one.repaired.mesh, more.repaired.mesh) == 0);
           CHECK(more.parameterization.charts == one.parameterization.charts);
           CHECK(more.parameterization.slim_iterations == one.parameterization.slim_iterations);
           CHECK(more.parameterization.slim_energy_end == one.parameterization.slim_energy_end);
@@ -743,7 +723,6 @@ TEST_CASE("threads: a chart unwrapped alone, its solver on the threads, is the s
   CHECK(r1.slim_cg_iterations > 0);
   CHECK(r1.flipped_triangles == 0);
   CHECK(r1.slim_energy_end < r1.slim_energy_start);
-  const auto u1 = diskify::halfedge_uv(one);
   for (int threads : {2, 8}) {
     CAPTURE(threads);
     Mesh more = diskify::repair(soup).mesh;
@@ -752,10 +731,6 @@ TEST_CASE("threads: a chart unwrapped alone, its solver on the threads, is the s
     CHECK(r.slim_iterations == r1.slim_iterations);
     CHECK(r.slim_cg_iterations == r1.slim_cg_iterations);
     CHECK(r.slim_energy_end == r1.slim_energy_end);
-    const auto u = diskify::halfedge_uv(more);
-    std::size_t differ = 0;
-    for (auto h : one.halfedges())
-      if (!one.is_boundary(h)) differ += u1[h] == u[h] ? 0 : 1;
-    CHECK(differ == 0);
+    CHECK(checks::differing_uvs(one, more) == 0);
   }
 }
