@@ -279,7 +279,7 @@ void multiply_into(const Matrix& a, const Matrix& b, Matrix& c,
   const int cols = static_cast<int>(b.cols());
 #pragma omp parallel num_threads(t) if (t > 1)
   {
-    double* acc = accumulators[static_cast<std::size_t>(t > 1 ? thread_index() : 0)].data();
+    double* acc = accumulators[static_cast<std::size_t>(thread_index())].data();
 #pragma omp for schedule(dynamic, 256)
     for (int j = 0; j < cols; ++j) {
       for (int k = b_outer[j]; k < b_outer[j + 1]; ++k) {

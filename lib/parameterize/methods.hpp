@@ -39,7 +39,7 @@ struct SlimWorkspace {
   AmgSolver::Block block_out;  ///< amg's solution, (u, v) per row
   /// Per-face values of a chunk of the passes run on threads (Problem::per_face).
   std::vector<std::array<double, 4>> face_values;
-  int threads = 1;  ///< threads of the per-face passes (a chart unwrapped alone)
+  int threads = 1;  ///< threads of the per-face passes (Workspace::set_threads)
 };
 
 /// Buffers and solvers reused from chart to chart.
@@ -67,6 +67,13 @@ struct Workspace {
   std::vector<double> distance;
   std::vector<int> predecessor, sources;
   SlimWorkspace slim;
+
+  /// Threads for the passes inside one chart (the multigrid solver's and slim's per-face ones;
+  /// a chart unwrapped alone), 1 inside the chart loop's team. No result depends on it.
+  void set_threads(int threads) {
+    amg.set_threads(threads);
+    slim.threads = threads > 1 ? threads : 1;
+  }
 };
 
 // boundary.cpp

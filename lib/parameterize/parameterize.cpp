@@ -575,8 +575,7 @@ ParameterizeResult parameterize_charts(Mesh& mesh, const ParameterizeOptions& op
   const auto loop_begin = std::chrono::steady_clock::now();
   if (threads == 1 || alone == 1) {  // no OpenMP team over charts for the first one(s)
     ChartWorker w(mesh.n_vertices());
-    w.ws.amg.set_threads(alone == 1 ? pool : 1);
-    w.ws.slim.threads = alone == 1 ? pool : 1;
+    w.ws.set_threads(alone == 1 ? pool : 1);
     for (int i = 0; i < (threads == 1 ? count : alone); ++i) run(i, w);
   }
   if (threads > 1 && alone < count) {
