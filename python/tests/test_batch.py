@@ -47,8 +47,8 @@ def rows(outdir):
 
 def comparable(outdir):
     """Every file of a batch as it should be equal between batches: bytes, except the reports
-    (without seconds and huge_pages, with OUTDIR removed from the paths) and batch.jsonl (rows without seconds,
-    in name order, with the keys diskify-batch writes)."""
+    (without seconds and huge_pages, with OUTDIR removed from the paths) and batch.jsonl (rows
+    without seconds, in name order, with the keys diskify-batch writes)."""
     files = {}
     for p in sorted(outdir.iterdir()):
         if p.name == "batch.jsonl":
